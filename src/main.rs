@@ -64,6 +64,15 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run the validation cases with every variant and write reports/validation/.
+    Validate {
+        /// Coarse resolutions and short runs (minutes) instead of the full study.
+        #[arg(long)]
+        quick: bool,
+        /// Report folder (default reports/validation).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Render a particles .vtu file to a pressure-coloured PNG.
     Render {
         vtu: PathBuf,
@@ -201,6 +210,19 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
                 .transpose()?
                 .unwrap_or((1, 1));
             cli::compare(&sweep, shard, !no_report, !quiet)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate { quick, out } => {
+            let out = out.unwrap_or_else(|| PathBuf::from("reports/validation"));
+            let depth = if quick { mpslab::validation::report::Depth::Quick } else { mpslab::validation::report::Depth::Full };
+            let started = std::time::Instant::now();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(rayon::current_num_threads())
+                .build()
+                .map_err(|e| CliError::Usage(e.to_string()))?;
+            pool.install(|| mpslab::validation::report::run(&out, depth, &mut |m| eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())))
+                .map_err(CliError::Usage)?;
+            eprintln!("validation report written to {} in {:.0} s", out.join("README.md").display(), started.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
         Command::Render {

@@ -140,6 +140,12 @@ fn run_case(
     Ok((r, i))
 }
 
+/// Run a scene for its stability measures only.
+pub fn stability_run(scene: &Scene, variant: &VariantConfig) -> Result<RunInfo, String> {
+    let (_, info) = run_case(scene, variant, &mut [], 0.01)?;
+    Ok(info)
+}
+
 // ---------------------------------------------------------------- hydrostatic
 
 /// Hydrostatic tank measurements (depth H, reference ρ g (H − l0/2 − y)).

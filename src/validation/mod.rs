@@ -5,3 +5,4 @@
 pub mod analytic;
 pub mod cases;
 pub mod reference;
+pub mod report;
