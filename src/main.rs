@@ -214,15 +214,27 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
         }
         Command::Validate { quick, out } => {
             let out = out.unwrap_or_else(|| PathBuf::from("reports/validation"));
-            let depth = if quick { mpslab::validation::report::Depth::Quick } else { mpslab::validation::report::Depth::Full };
+            let depth = if quick {
+                mpslab::validation::report::Depth::Quick
+            } else {
+                mpslab::validation::report::Depth::Full
+            };
             let started = std::time::Instant::now();
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(rayon::current_num_threads())
                 .build()
                 .map_err(|e| CliError::Usage(e.to_string()))?;
-            pool.install(|| mpslab::validation::report::run(&out, depth, &mut |m| eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())))
-                .map_err(CliError::Usage)?;
-            eprintln!("validation report written to {} in {:.0} s", out.join("README.md").display(), started.elapsed().as_secs_f64());
+            pool.install(|| {
+                mpslab::validation::report::run(&out, depth, &mut |m| {
+                    eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
+                })
+            })
+            .map_err(CliError::Usage)?;
+            eprintln!(
+                "validation report written to {} in {:.0} s",
+                out.join("README.md").display(),
+                started.elapsed().as_secs_f64()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Render {

@@ -41,14 +41,24 @@ pub struct RunInfo {
     pub diverged: Option<String>,
     /// Largest number of pairs closer than 0.5 l0 seen at any sample.
     pub max_close_pairs: usize,
-    /// Fluid particles inside a wall rectangle at the end.
+    /// Fluid particles whose centre is inside a wall rectangle (behind its face) at the end.
     pub inside_walls: usize,
+    /// How far the deepest of them is behind the nearest face of its rectangle, in l0
+    /// (the first wall layer's centres sit at 0.5).
+    pub max_penetration: Real,
+    /// Fluid particles removed by `outflow` regions.
+    pub removed: u64,
     pub fluid_start: usize,
     pub fluid_end: usize,
     pub max_pressure_iterations: Real,
 }
 
-fn info(r: &run::RunResult, variant: &VariantConfig, close: usize, inside: usize) -> RunInfo {
+fn info(
+    r: &run::RunResult,
+    variant: &VariantConfig,
+    close: usize,
+    inside: (usize, Real),
+) -> RunInfo {
     let rec = &r.record;
     RunInfo {
         variant: variant.name.clone(),
@@ -60,15 +70,18 @@ fn info(r: &run::RunResult, variant: &VariantConfig, close: usize, inside: usize
         wall_seconds: rec.wall_seconds,
         diverged: rec.diverged.as_ref().map(|d| d.message.clone()),
         max_close_pairs: close,
-        inside_walls: inside,
+        inside_walls: inside.0,
+        max_penetration: inside.1,
+        removed: r.sim.counters.removed,
         fluid_start: rec.initial_particles.fluid,
         fluid_end: rec.final_particles.fluid,
         max_pressure_iterations: rec.pressure_solver.iterations.max,
     }
 }
 
-/// Fluid particles strictly inside any wall rectangle of a block scene.
-pub fn fluid_inside_walls(sim: &Simulation) -> usize {
+/// Fluid particles inside any wall rectangle of the scene, and the deepest
+/// one's distance behind the nearest face of its rectangle, in l0.
+pub fn fluid_inside_walls(sim: &Simulation) -> (usize, Real) {
     let walls: Vec<crate::config::scene::Rect> = match &sim.scene.geometry {
         crate::config::scene::GeometryConfig::Blocks(b) => b
             .wall
@@ -89,9 +102,25 @@ pub fn fluid_inside_walls(sim: &Simulation) -> usize {
             .collect(),
     };
     let p = &sim.particles;
-    (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid && walls.iter().any(|w| w.contains(p.pos[i])))
-        .count()
+    let (mut count, mut deepest) = (0, 0.0 as Real);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let x = p.pos[i];
+        let depth = walls
+            .iter()
+            .filter(|w| w.contains(x))
+            .map(|w| {
+                (x[0] - w.min[0])
+                    .min(w.max[0] - x[0])
+                    .min(x[1] - w.min[1])
+                    .min(w.max[1] - x[1])
+            })
+            .fold(Real::NEG_INFINITY, Real::max);
+        if depth >= 0.0 {
+            count += 1;
+            deepest = deepest.max(depth / sim.constants.l0);
+        }
+    }
+    (count, deepest)
 }
 
 /// Samples the stability measures of every case.

@@ -1,0 +1,305 @@
+//! Fast versions of the validation cases and hard cases of
+//! `mpslab validate` (which runs them in full and writes
+//! `reports/validation/`). Each test compares against an analytic solution
+//! or published data (the references are in `src/validation/reference.rs`
+//! and `analytic.rs`, with their sources) and says why its tolerance is
+//! what it is.
+use mpslab::config::{load_variant, Override, VariantConfig};
+use mpslab::math::{Real, STANDARD_GRAVITY};
+use mpslab::particles::Kind;
+use mpslab::validation::cases::{self, Flow, RunInfo};
+
+fn variant(name: &str, sets: &[&str]) -> VariantConfig {
+    let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    let path = format!("{}/variants/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    load_variant(std::path::Path::new(&path), &o).unwrap()
+}
+
+/// `textbook` with the viscosity scheme replaced (mirror walls).
+fn viscosity_variant(scheme: &str, wall: &str) -> VariantConfig {
+    let mut v = variant("textbook", &[]);
+    v.viscosity = toml::from_str(&format!(
+        "kind = \"{scheme}\"\nwall = {{ kind = \"{wall}\" }}\n"
+    ))
+    .unwrap();
+    v.name = format!("{scheme}/{wall}");
+    v
+}
+
+/// The stability criteria of the validation issue, for one finished run.
+/// The cap on pairs closer than 0.5 l0 is per run, a few times what the run
+/// measured (impacts make a few transiently; a collapsing lattice, hundreds).
+fn assert_stable(what: &str, r: &RunInfo, close_cap: usize) {
+    assert!(r.diverged.is_none(), "{what}: diverged: {:?}", r.diverged);
+    assert_eq!(
+        r.fluid_end as u64 + r.removed,
+        r.fluid_start as u64,
+        "{what}: fluid particles lost"
+    );
+    // A centre up to half a spacing behind the face sits in the wall's
+    // surface layer (whose centres are at 0.5 l0); beyond that it went through.
+    assert!(
+        r.max_penetration < 0.5,
+        "{what}: {} fluid particles behind a wall face, deepest {:.2} l0",
+        r.inside_walls,
+        r.max_penetration
+    );
+    assert!(
+        r.max_close_pairs <= close_cap,
+        "{what}: {} pairs closer than 0.5 l0 (cap {close_cap})",
+        r.max_close_pairs
+    );
+    println!(
+        "{what}: {} steps, {} close pairs, {} behind a face (deepest {:.2} l0), {:.1} s",
+        r.steps, r.max_close_pairs, r.inside_walls, r.max_penetration, r.wall_seconds
+    );
+}
+
+// ------------------------------------------------------------------ viscous
+
+/// Guards both viscosity schemes against the analytic transient series of
+/// plane Poiseuille and Couette flow (Morris, Fox & Zhu 1997 setup, 20
+/// particles across a 1 mm gap). Tolerances are the issue's targets (steady
+/// ≤ 2 %, transient ≤ 5 %); measured ≤ 0.8 % with mirror walls, while the
+/// textbook's prescribed wall velocity gives 9–15 %, so they catch a wall
+/// model or scheme regression. Crank–Nicolson runs at ≈ 5× the explicit
+/// stability limit to show it stays stable and accurate there.
+#[test]
+fn plane_flows_match_the_series_solution() {
+    let times = [0.05, 0.1, 0.2, 0.4, 1.0];
+    for flow in [Flow::Poiseuille, Flow::Couette] {
+        for (scheme, dt) in [("explicit", 1e-3), ("crank_nicolson", 7.5e-3)] {
+            let v = viscosity_variant(scheme, "mirror");
+            let r = cases::viscous(flow, &v, dt, &times).unwrap();
+            let what = format!("{flow:?} {scheme} dt = {dt}");
+            assert!(r.run.diverged.is_none(), "{what}: {:?}", r.run.diverged);
+            println!(
+                "{what}: stability number {:.2}, transient {:.3} %, steady {:.3} %, {} steps",
+                r.stability_number,
+                100.0 * r.transient_error,
+                100.0 * r.steady_error,
+                r.run.steps
+            );
+            assert!(r.particles_across >= 20, "{what}");
+            assert!(r.steady_error <= 0.02, "{what}: steady {}", r.steady_error);
+            assert!(
+                r.transient_error <= 0.05,
+                "{what}: transient {}",
+                r.transient_error
+            );
+            if scheme == "crank_nicolson" {
+                assert!(
+                    r.stability_number > 3.0,
+                    "{what}: not beyond the explicit limit"
+                );
+            }
+        }
+    }
+}
+
+/// Guards the explicit scheme's stability limit: at 5× the limit the
+/// `refuse` policy stops the run at its first step, before moving any
+/// particle, and the record says why.
+#[test]
+fn explicit_viscosity_beyond_its_limit_is_refused() {
+    let v = viscosity_variant("explicit", "mirror");
+    let r = cases::viscous(Flow::Couette, &v, 7.5e-3, &[0.05]).unwrap();
+    let why = r.run.diverged.expect("the run should have been refused");
+    assert_eq!(r.run.steps, 0);
+    assert!(why.contains("explicit viscosity is unstable"), "{why}");
+}
+
+// -------------------------------------------------------------- hydrostatic
+
+/// Guards the hydrostatic pressure against p = ρ g (H − l0/2 − y) in a 1 m
+/// tank at 20 layers (the issue asks for 40 where affordable; 20 keeps CI
+/// short, and the full report runs 20–40). `wendland_wide` (all radii
+/// 3.1 l0) is the variant that meets the pressure targets (mean ≤ 2 %,
+/// σp/(ρgH) ≤ 10 %, the issue's; measured 1.4 % and 4.3 %). The issue sets
+/// no target for the profile's L2 error; 15 % guards the measured 10.3 %
+/// (dominated by the surface layer, where p = 0 is imposed). The speed
+/// target of 1e-2 √(gH) is missed by every variant (measured 0.42 here, from
+/// surface particles at the side walls; see the report); the bound of
+/// 1 √(gH), below the free-fall speed from the full depth √2 √(gH), only
+/// separates that from an ejected particle.
+#[test]
+fn hydrostatic_tank_keeps_the_hydrostatic_pressure() {
+    let v = variant("wendland_wide", &[]);
+    let h = cases::hydrostatic(&v, 0.05, 2.0).unwrap();
+    println!(
+        "mean {:.2} %, sigma {:.2} %, L2 {:.2} %, max speed {:.3}, flatness {:.2} l0",
+        100.0 * h.bottom_mean_error,
+        100.0 * h.bottom_sigma,
+        100.0 * h.profile_l2,
+        h.max_speed,
+        h.flatness
+    );
+    assert_stable("hydrostatic wendland_wide", &h.run, h.run.fluid_start / 20);
+    assert!(
+        h.bottom_mean_error <= 0.02,
+        "mean error {}",
+        h.bottom_mean_error
+    );
+    assert!(h.bottom_sigma <= 0.10, "sigma {}", h.bottom_sigma);
+    assert!(h.profile_l2 <= 0.15, "L2 {}", h.profile_l2);
+    assert!(h.max_speed <= 1.0, "max speed {}", h.max_speed);
+}
+
+// ---------------------------------------------------------------- dam break
+
+/// Guards the surge front of the Koshizuka & Oka (1996) dam break (l0 =
+/// L/20) against Martin & Moyce (1952) and the original MPS curve, for
+/// T ≤ 3. Bounds: the Ritter front 1 + 2T (exact for an ideal dam break, so
+/// any excess is a bug); the issue's 5 % with a time shift |ΔT| ≤ 0.2
+/// against the experiment (measured 3.0–4.4 % across variants); 5 % against
+/// Koshizuka & Oka's MPS (measured 0.8–4.5 %). Total energy may not rise
+/// between samples by more than 0.5 % of the initial energy (closed box,
+/// viscous fluid: it can only fall, apart from pressure-work noise).
+#[test]
+fn dam_break_front_matches_martin_moyce_and_stays_behind_ritter() {
+    for name in ["textbook", "fast"] {
+        let v = variant(name, &[]);
+        let d = cases::dam_break("dam_break", &v, Some(0.146 / 20.0), Some(0.27)).unwrap();
+        let mm = d.vs_martin_moyce;
+        let ko = d.vs_ko_mps.unwrap();
+        println!(
+            "{name}: vs M&M raw {:.2} %, shifted {:.2} % (ΔT {:+.3}), vs K&O MPS {:.2} %, Ritter excess {:.3}, energy rise {:.2e}",
+            100.0 * mm.rms_raw,
+            100.0 * mm.rms_shifted,
+            mm.shift,
+            100.0 * ko.rms_raw,
+            d.ritter_excess,
+            d.energy_rise
+        );
+        assert_stable(&format!("dam break {name}"), &d.run, 10);
+        assert!(
+            d.ritter_excess <= 0.0,
+            "{name}: front beyond Ritter by {}",
+            d.ritter_excess
+        );
+        assert!(mm.points >= 5, "{name}: too few reference points compared");
+        assert!(mm.rms_shifted <= 0.05, "{name}: {mm:?}");
+        assert!(ko.rms_raw <= 0.05, "{name}: {ko:?}");
+        assert!(
+            d.energy_rise <= 5e-3,
+            "{name}: energy rose by {}",
+            d.energy_rise
+        );
+    }
+}
+
+// --------------------------------------------------------------------- drop
+
+/// Guards against gravity-free drifts: a square drop in free fall keeps its
+/// centre of mass on the discrete ballistic path (the same symplectic Euler
+/// update u += g Δt, y += u Δt with the run's own Δt sequence) until
+/// impact, and does not move sideways. The falling lattice keeps its number
+/// density, so pressures stay zero and nothing but gravity may act: the
+/// bound is 1e-6 l0 over 0.2 s (measured 3e-13 l0, round-off); any spurious
+/// force, or gravity applied twice, shows up orders of magnitude above it.
+/// The discrete path itself must lie within ½ g t Δt_max of y0 − ½ g t²
+/// (the first-order lag of the update).
+#[test]
+fn free_falling_drop_follows_the_ballistic_path() {
+    let v = variant("fast", &[]);
+    let s = cases::build("drop", &[]).unwrap();
+    let mut sim = mpslab::sim::Simulation::new(&s, &v);
+    let l0 = sim.constants.l0;
+    let centre = |sim: &mpslab::sim::Simulation| {
+        let p = &sim.particles;
+        let (mut c, mut n) = ([0.0, 0.0], 0.0);
+        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+            c[0] += p.pos[i][0];
+            c[1] += p.pos[i][1];
+            n += 1.0;
+        }
+        [c[0] / n, c[1] / n]
+    };
+    let c0 = centre(&sim);
+    let (mut y, mut u): (Real, Real) = (c0[1], 0.0);
+    let (mut worst, mut dt_max): (Real, Real) = (0.0, 0.0);
+    while sim.time < 0.2 {
+        let r = sim.step().unwrap();
+        dt_max = dt_max.max(r.dt);
+        u -= STANDARD_GRAVITY * r.dt;
+        y += u * r.dt;
+        let c = centre(&sim);
+        worst = worst.max((c[1] - y).abs()).max((c[0] - c0[0]).abs());
+    }
+    let exact = c0[1] - 0.5 * STANDARD_GRAVITY * sim.time * sim.time;
+    println!(
+        "worst drift {:.2e} l0; discrete vs exact ballistic at t = {:.3}: {:.2e} l0",
+        worst / l0,
+        sim.time,
+        (y - exact) / l0
+    );
+    assert!(
+        worst <= 1e-6 * l0,
+        "centre of mass drifted {:.3e} l0",
+        worst / l0
+    );
+    let lag = 0.5 * STANDARD_GRAVITY * sim.time * dt_max;
+    assert!(
+        (y - exact).abs() <= lag * (1.0 + 1e-9),
+        "discrete path off by {} m (bound {lag})",
+        y - exact
+    );
+}
+
+// -------------------------------------------------------------- hard cases
+
+/// Guards the drop's impact on a floor and the splash: the run completes,
+/// no fluid goes through the floor, and every particle is accounted for
+/// (the splash sheets running off the floor's ends are removed by outflow).
+#[test]
+fn drop_hitting_a_floor_stays_stable() {
+    let s = cases::build("drop", &[]).unwrap();
+    for name in ["fast", "textbook"] {
+        let r = cases::stability_run(&s, &variant(name, &[])).unwrap();
+        assert_stable(&format!("drop {name}"), &r, 20);
+    }
+}
+
+/// Guards the fastest jet of the mission: a 32 m column through the 1 m
+/// opening (l0 = 0.25, ≈ 25 m/s) to 3 s, with each linear solver and each
+/// free-surface detector (the `fast` variant with one axis swapped).
+#[test]
+fn jet_from_a_32_m_column_stays_stable_with_each_solver_and_detector() {
+    let s = cases::build(
+        "hydraulic_jump",
+        &[
+            "geometry.h0=32".into(),
+            "l0=0.25".into(),
+            "end_time=3".into(),
+        ],
+    )
+    .unwrap();
+    let mut runs = vec![("fast".to_string(), variant("fast", &[]))];
+    for solver in ["kind = \"cholesky\"", "kind = \"cg\"\nrel_tol = 1e-8"] {
+        let mut v = variant("fast", &[]);
+        v.pressure.solver = toml::from_str(solver).unwrap();
+        runs.push((format!("fast, pressure solver {solver}"), v));
+    }
+    for detector in ["kind = \"asymmetry\"", "kind = \"neighbour_count\""] {
+        let mut v = variant("fast", &[]);
+        v.free_surface = toml::from_str(detector).unwrap();
+        runs.push((format!("fast, free surface {detector}"), v));
+    }
+    for (what, v) in &runs {
+        let r = cases::stability_run(&s, v).unwrap();
+        assert_stable(&format!("jet {what}"), &r, 20);
+    }
+}
+
+/// Guards the long still-water run (4000 steps at l0 = 0.05): no particle
+/// through a wall, none lost, no collapse of the lattice, with the 3.1 l0
+/// radii that keep still water still. Close pairs: measured 16 of 400
+/// particles; a collapsing lattice gives hundreds,
+/// so the cap is 5 % of the fluid particles.
+#[test]
+fn long_hydrostatic_run_stays_bounded() {
+    let s = cases::build("hydrostatic", &["l0=0.05".into(), "end_time=4".into()]).unwrap();
+    let r = cases::stability_run(&s, &variant("wendland_wide", &[])).unwrap();
+    assert!(r.steps >= 4000, "only {} steps", r.steps);
+    assert_stable("long hydrostatic wendland_wide", &r, r.fluid_start / 20);
+}
