@@ -231,7 +231,7 @@ pub fn list() -> String {
     o.push_str("  explicit                   forward Euler; on_unstable = \"refuse\" (default) | \"substep\"\n");
     o.push_str("  crank_nicolson             implicit, one SPD system per component; solver = { kind = \"cg\", rel_tol = 1e-10 }\n");
     o.push_str("\n[pressure]                   (variant)\n");
-    o.push_str("  relaxation = 0.2 in (0, 1], compressibility = 0.45e-9 1/Pa (>= 0), clamp_negative = true\n");
+    o.push_str("  relaxation = 0.2 in (0, 1], compressibility = 0.45e-9 1/Pa (>= 0), clamp_negative = true, warm_start = true\n");
     o.push_str("  solver = { kind = ... }    linear solver, below\n");
     o.push_str("\nlinear solvers (solver = { kind = ... })\n");
     o.push_str("  cg                         conjugate gradients; rel_tol = 1e-8 in (0, 1), max_iter = 5000\n");

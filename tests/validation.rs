@@ -303,3 +303,18 @@ fn long_hydrostatic_run_stays_bounded() {
     assert!(r.steps >= 4000, "only {} steps", r.steps);
     assert_stable("long hydrostatic wendland_wide", &r, r.fluid_start / 20);
 }
+
+/// Guards the dam break's impact on the far wall and the plunging jet that
+/// follows, to T = t √(2g/L) ≈ 8 (t = 0.69 s), with the variants that pass
+/// it (`seed`: ICCG and Crank–Nicolson; `inviscid_asymmetry`: Cholesky and
+/// the asymmetry detector). `fast`, `textbook` and `wendland_wide` eject a
+/// single particle to the domain's top at t = 0.57–0.67 s; the validation
+/// report lists them as diverged.
+#[test]
+fn dam_break_impact_and_plunging_jet_stay_stable() {
+    let s = cases::build("dam_break", &["end_time=0.69".into()]).unwrap();
+    for name in ["seed", "inviscid_asymmetry"] {
+        let r = cases::stability_run(&s, &variant(name, &[])).unwrap();
+        assert_stable(&format!("dam break to T = 8, {name}"), &r, 20);
+    }
+}

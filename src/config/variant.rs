@@ -240,6 +240,11 @@ pub struct PressureConfig {
     /// Set negative pressures to zero after the solve (textbook code). Default true.
     #[serde(default = "yes")]
     pub clamp_negative: bool,
+    /// Start iterative solvers from the previous step's pressures (default
+    /// true); false starts from zero. Cost only: results agree within the
+    /// solver tolerance.
+    #[serde(default = "yes")]
+    pub warm_start: bool,
     /// Solver of the pressure system.
     pub solver: SolverConfig,
 }

@@ -93,8 +93,9 @@ impl PressureSolve {
         // Warm start from the previous pressures of the unknowns.
         let unk = &self.unknowns;
         self.x.resize(unk.len(), 0.0);
+        let warm = self.cfg.warm_start;
         for (u, &i) in unk.particle.iter().enumerate() {
-            self.x[u] = pressure[i as usize];
+            self.x[u] = if warm { pressure[i as usize] } else { 0.0 };
         }
         let assembly_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();

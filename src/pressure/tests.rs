@@ -108,6 +108,7 @@ fn pressure_matrix_is_symmetric_and_solvers_agree() {
         relaxation: 0.2,
         compressibility: 0.45e-9,
         clamp_negative: false,
+        warm_start: true,
         solver,
     };
     let it = IterativeParams {
@@ -179,6 +180,7 @@ fn isolated_groups_get_doubled_diagonals() {
         relaxation: 0.2,
         compressibility: 0.45e-9,
         clamp_negative: true,
+        warm_start: true,
         solver: SolverConfig::Cholesky(Default::default()),
     };
     let vel = vec![[0.0; 2]; pos.len()];

@@ -59,6 +59,49 @@ fn status(r: &cases::RunInfo) -> String {
     }
 }
 
+/// RMS of a(T) − b(T) over T ≤ t_max, at the samples of `a` (b interpolated).
+fn curve_distance(a: &[(Real, Real)], b: &[(Real, Real)], t_max: Real) -> Real {
+    let d: Vec<Real> = a
+        .iter()
+        .filter(|p| p.0 <= t_max)
+        .filter_map(|p| {
+            let k = b.iter().position(|q| q.0 >= p.0)?;
+            let z = if k == 0 {
+                b[0].1
+            } else {
+                let (q0, q1) = (b[k - 1], b[k]);
+                q0.1 + (q1.1 - q0.1) * (p.0 - q0.0) / (q1.0 - q0.0)
+            };
+            Some(p.1 - z)
+        })
+        .collect();
+    (d.iter().map(|v| v * v).sum::<Real>() / d.len().max(1) as Real).sqrt()
+}
+
+/// The order p with d1/d2 = (h1^p − h^p)/(h2^p − h^p) for two coarser
+/// spacings' distances to the finest spacing h (bisection on p in (0.05, 6)).
+fn self_order(d: &[(Real, Real)], h: Real) -> Real {
+    let ((h1, d1), (h2, d2)) = (d[0], d[1]);
+    if !(d1 > 0.0 && d2 > 0.0) {
+        return Real::NAN;
+    }
+    let target = d1 / d2;
+    let ratio = |p: Real| (h1.powf(p) - h.powf(p)) / (h2.powf(p) - h.powf(p));
+    let (mut lo, mut hi) = (0.05, 6.0);
+    if target < ratio(lo) || target > ratio(hi) {
+        return Real::NAN;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if ratio(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 fn order(h: &[(Real, Real)]) -> Real {
     // Least-squares slope of log(error) against log(l0).
     let pts: Vec<(Real, Real)> = h
@@ -132,20 +175,25 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
                 mark(h.bottom_sigma <= 0.10),
                 mark(h.max_speed <= 1e-2)
             );
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {:.3} | {:.2} | {} | {} |",
-                v.name,
-                l0,
-                h.layers,
-                pct(h.bottom_mean_error),
-                pct(h.bottom_sigma),
-                pct(h.profile_l2),
-                h.max_speed,
-                h.flatness,
-                if ok { "all met".to_string() } else { t },
-                status(&h.run)
-            );
+            if h.run.diverged.is_some() {
+                // The measuring window (second half) may not have been reached: no figures.
+                let _ = writeln!(md, "| {} | {} | {} | – | – | – | – | – | – | {} |", v.name, l0, h.layers, status(&h.run));
+            } else {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} | {} | {:.3} | {:.2} | {} | {} |",
+                    v.name,
+                    l0,
+                    h.layers,
+                    pct(h.bottom_mean_error),
+                    pct(h.bottom_sigma),
+                    pct(h.profile_l2),
+                    h.max_speed,
+                    h.flatness,
+                    if ok { "all met".to_string() } else { t },
+                    status(&h.run)
+                );
+            }
             let _ = writeln!(
                 hcsv,
                 "{},{},{},{},{},{},{},{},{},{}",
@@ -457,45 +505,43 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
             "Run `mpslab validate` (without `--quick`) for the three-resolution study.\n"
         );
     } else {
-        let _ = writeln!(md, "Error against particle spacing, and the observed order p of error ∝ l0^p (least-squares fit over the three resolutions).\n");
         let _ = writeln!(
             md,
-            "| case | variant | l0 → error | observed order |\n|---|---|---|---|"
+            "Error against particle spacing, and the observed order p of error ∝ l0^p (least-squares fit over the \
+             resolutions that completed; a diverged run has no error and is marked). Against the experiment the \
+             dam-break error levels off near 3 %: that is the experiment's own scatter and the front definition, not \
+             discretisation error, so the table also gives the self-convergence of the front curve: the RMS of \
+             Z(T) − Z_finest(T) for T ≤ 3 at the two coarser spacings, and the order p that fits \
+             d(l0) = C (l0^p − l0_finest^p).\n"
         );
+        let _ = writeln!(md, "| case | variant | l0 → error | observed order |\n|---|---|---|---|");
+        let cell = |l: Real, e: Real, diverged: bool, digits: usize| {
+            if diverged {
+                format!("{l:.digits$}: diverged")
+            } else {
+                format!("{l:.digits$}: {}", pct(e))
+            }
+        };
         for (_, name) in &vs {
-            let hs: Vec<(Real, Real)> = hydro
-                .iter()
-                .filter(|(n, _)| n == &name.name)
-                .map(|(_, h)| (h.run.l0, h.profile_l2))
-                .collect();
-            let _ = writeln!(
-                md,
-                "| hydrostatic (L2 of p) | {} | {} | {:.2} |",
-                name.name,
-                hs.iter()
-                    .map(|(l, e)| format!("{l:.4}: {}", pct(*e)))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                order(&hs)
-            );
+            let hs: Vec<&Hydrostatic> = hydro.iter().filter(|(n, _)| n == &name.name).map(|(_, h)| h).collect();
+            let fit: Vec<(Real, Real)> = hs.iter().filter(|h| h.run.diverged.is_none()).map(|h| (h.run.l0, h.profile_l2)).collect();
+            let cells: Vec<String> = hs.iter().map(|h| cell(h.run.l0, h.profile_l2, h.run.diverged.is_some(), 4)).collect();
+            let _ = writeln!(md, "| hydrostatic (L2 of p) | {} | {} | {:.2} |", name.name, cells.join(", "), order(&fit));
         }
         for scene in ["dam_break", "dam_break_martin_moyce"] {
             for (_, name) in &vs {
-                let ds: Vec<(Real, Real)> = dams
-                    .iter()
-                    .filter(|(n, d)| n == &name.name && d.scene == scene)
-                    .map(|(_, d)| (d.run.l0, d.vs_martin_moyce.rms_shifted))
-                    .collect();
-                let _ = writeln!(
-                    md,
-                    "| {scene} (front vs M&M, shifted RMS) | {} | {} | {:.2} |",
-                    name.name,
-                    ds.iter()
-                        .map(|(l, e)| format!("{l:.5}: {}", pct(*e)))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    order(&ds)
-                );
+                let ds: Vec<&DamBreak> = dams.iter().filter(|(n, d)| n == &name.name && d.scene == scene).map(|(_, d)| d).collect();
+                let fit: Vec<(Real, Real)> = ds.iter().filter(|d| d.run.diverged.is_none()).map(|d| (d.run.l0, d.vs_martin_moyce.rms_shifted)).collect();
+                let cells: Vec<String> = ds.iter().map(|d| cell(d.run.l0, d.vs_martin_moyce.rms_shifted, d.run.diverged.is_some(), 5)).collect();
+                let _ = writeln!(md, "| {scene} (front vs M&M, shifted RMS) | {} | {} | {:.2} |", name.name, cells.join(", "), order(&fit));
+                if let Some((finest, coarser)) = ds.split_last() {
+                    if finest.run.diverged.is_none() && coarser.len() >= 2 {
+                        let d: Vec<(Real, Real)> = coarser.iter().map(|c| (c.run.l0, curve_distance(&c.front, &finest.front, 3.0))).collect();
+                        let p = self_order(&d, finest.run.l0);
+                        let cells: Vec<String> = d.iter().map(|(l, e)| format!("{l:.5}: {e:.3}")).collect();
+                        let _ = writeln!(md, "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {:.2} |", finest.run.l0, name.name, cells.join(", "), p);
+                    }
+                }
             }
         }
         let _ = writeln!(md);
