@@ -53,15 +53,22 @@ fn variant_names() -> Vec<String> {
 }
 
 fn scene(h0: f64, l0: f64) -> SceneConfig {
-    let sets: Vec<Override> = [format!("l0={l0}"), format!("geometry.h0={h0}"), "end_time=100".into()]
-        .iter()
-        .map(|s| Override::parse(s).unwrap())
-        .collect();
+    let sets: Vec<Override> = [
+        format!("l0={l0}"),
+        format!("geometry.h0={h0}"),
+        "end_time=100".into(),
+    ]
+    .iter()
+    .map(|s| Override::parse(s).unwrap())
+    .collect();
     load_scene(&Path::new(ROOT).join("scenes/hydraulic_jump.toml"), &sets).unwrap()
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
 }
 
 /// The `fast` variant run to `t_end` from rest: the state every measurement starts from.
@@ -134,7 +141,12 @@ fn time_steps(sim: &mut Simulation, steps: usize) -> Result<StepCost, String> {
     }
     Ok(StepCost {
         median_ms: median(ms),
-        stages: sim.timers.stages.iter().map(|(n, t)| (n.clone(), 1e3 * t.seconds / steps as f64)).collect(),
+        stages: sim
+            .timers
+            .stages
+            .iter()
+            .map(|(n, t)| (n.clone(), 1e3 * t.seconds / steps as f64))
+            .collect(),
         iterations: it / steps as f64,
     })
 }
@@ -147,8 +159,10 @@ fn measure() {
     let two = pool(2);
     let one = pool(1);
     let mut stages_csv = String::from("l0,particles,stage,ms\n");
-    let mut solvers_csv = String::from("l0,particles,unknowns,nnz,solver,setup_ms,solve_ms,iterations\n");
-    let mut steps_csv = String::from("l0,particles,variant,threads,median_ms,pressure_iterations,stage_ms\n");
+    let mut solvers_csv =
+        String::from("l0,particles,unknowns,nnz,solver,setup_ms,solve_ms,iterations\n");
+    let mut steps_csv =
+        String::from("l0,particles,variant,threads,median_ms,pressure_iterations,stage_ms\n");
     for &l0 in &SIZES {
         eprintln!("size l0 = {l0}");
         let built = Scene::build(&scene(18.0, l0)).unwrap();
@@ -163,15 +177,30 @@ fn measure() {
             let mut row = |stage: &str, ms: f64| {
                 let _ = writeln!(stages_csv, "{l0},{n},{stage},{ms:.4}");
             };
-            row("neighbour search", time_ms(reps, || sim.bench_neighbour_search()));
-            row("weights (pair cache)", time_ms(reps, || sim.bench_weights()));
-            row("number density + free surface", time_ms(reps, || sim.bench_free_surface()));
-            row("pressure assembly", time_ms(reps, || sim.bench_pressure_assembly(dt)));
+            row(
+                "neighbour search",
+                time_ms(reps, || sim.bench_neighbour_search()),
+            );
+            row(
+                "weights (pair cache)",
+                time_ms(reps, || sim.bench_weights()),
+            );
+            row(
+                "number density + free surface",
+                time_ms(reps, || sim.bench_free_surface()),
+            );
+            row(
+                "pressure assembly",
+                time_ms(reps, || sim.bench_pressure_assembly(dt)),
+            );
             for name in ["explicit", "crank_nicolson"] {
                 let cfg: mpslab::config::variant::ViscosityConfig =
                     toml::from_str(&format!("kind = \"{name}\"")).unwrap();
                 let mut scheme = mpslab::viscosity::build(&cfg);
-                row(&format!("viscosity {name}"), time_ms(reps, || sim.bench_viscosity(scheme.as_mut(), dt)));
+                row(
+                    &format!("viscosity {name}"),
+                    time_ms(reps, || sim.bench_viscosity(scheme.as_mut(), dt)),
+                );
             }
             // The pressure matrix of this state, for the solvers.
             sim.bench_weights();
@@ -180,10 +209,17 @@ fn measure() {
             let (a, rhs) = sim.pressure_system();
             let (a, rhs) = (a.clone(), rhs.to_vec());
             let nnz = a.col.len();
-            let it = IterativeParams { rel_tol: 1e-8, max_iter: 20_000 };
+            let it = IterativeParams {
+                rel_tol: 1e-8,
+                max_iter: 20_000,
+            };
             let mut x = vec![0.0; a.n];
             let mut srow = |solver: &str, setup: f64, solve: f64, iters: u32| {
-                let _ = writeln!(solvers_csv, "{l0},{n},{},{nnz},{solver},{setup:.4},{solve:.4},{iters}", a.n);
+                let _ = writeln!(
+                    solvers_csv,
+                    "{l0},{n},{},{nnz},{solver},{setup:.4},{solve:.4},{iters}",
+                    a.n
+                );
             };
             let mut cg = Cg::new(it);
             let mut iters = 0;
@@ -195,12 +231,21 @@ fn measure() {
             for blocks in [1usize, 2] {
                 let mut ic = Ic0::default();
                 let setup = time_ms(reps, || ic.factorise(&a, blocks).unwrap());
-                let mut s = Iccg::new(IccgParams { rel_tol: 1e-8, max_iter: 20_000, blocks });
+                let mut s = Iccg::new(IccgParams {
+                    rel_tol: 1e-8,
+                    max_iter: 20_000,
+                    blocks,
+                });
                 let total = time_ms(reps.min(5), || {
                     x.iter_mut().for_each(|v| *v = 0.0);
                     iters = s.solve(&a, &rhs, &mut x).unwrap().iterations;
                 });
-                srow(&format!("iccg ({blocks} block{})", if blocks > 1 { "s" } else { "" }), setup, total - setup, iters);
+                srow(
+                    &format!("iccg ({blocks} block{})", if blocks > 1 { "s" } else { "" }),
+                    setup,
+                    total - setup,
+                    iters,
+                );
             }
             let mut ch = Cholesky::new();
             let symbolic = time_ms(reps.min(5), || ch.analyse(&a).unwrap());
@@ -209,7 +254,13 @@ fn measure() {
             srow("cholesky (numeric + solve)", 0.0, numeric, 0);
         });
         // Whole steps per variant (2 threads) and `fast` on 1 thread.
-        let steps = if l0 < 0.08 { 8 } else if l0 < 0.15 { 20 } else { 40 };
+        let steps = if l0 < 0.08 {
+            8
+        } else if l0 < 0.15 {
+            20
+        } else {
+            40
+        };
         for name in variant_names() {
             for (threads, p) in [(2usize, &two), (1, &one)] {
                 if threads == 1 && name != "fast" {
@@ -222,12 +273,26 @@ fn measure() {
                 });
                 match c {
                     Ok(c) => {
-                        let st: Vec<String> = c.stages.iter().filter(|s| s.1 >= 0.005).map(|(k, v)| format!("{k}={v:.3}")).collect();
-                        let _ = writeln!(steps_csv, "{l0},{n},{name},{threads},{:.3},{:.1},{}", c.median_ms, c.iterations, st.join(";"));
+                        let st: Vec<String> = c
+                            .stages
+                            .iter()
+                            .filter(|s| s.1 >= 0.005)
+                            .map(|(k, v)| format!("{k}={v:.3}"))
+                            .collect();
+                        let _ = writeln!(
+                            steps_csv,
+                            "{l0},{n},{name},{threads},{:.3},{:.1},{}",
+                            c.median_ms,
+                            c.iterations,
+                            st.join(";")
+                        );
                     }
                     Err(e) => {
                         eprintln!("    diverged: {e}");
-                        let _ = writeln!(steps_csv, "{l0},{n},{name},{threads},NaN,NaN,diverged from the shared state");
+                        let _ = writeln!(
+                            steps_csv,
+                            "{l0},{n},{name},{threads},NaN,NaN,diverged from the shared state"
+                        );
                     }
                 }
             }
@@ -245,11 +310,36 @@ fn measure() {
     let configs: Vec<(&str, &str, Vec<&str>, usize)> = vec![
         ("fast (as shipped)", "fast", vec![], 2),
         ("fast on 1 thread", "fast", vec![], 1),
-        ("no warm start (pressure from zero)", "fast", vec!["pressure.warm_start=false"], 2),
-        ("no Verlet skin (candidates every step)", "fast", vec!["neighbours.skin=0"], 2),
-        ("no cell re-sort", "fast", vec!["neighbours.sort_every=0"], 2),
-        ("IC(0) in 1 block (sequential triangular solves)", "fast", vec!["pressure.solver.blocks=1"], 2),
-        ("direct Cholesky instead of ICCG", "fast", vec!["pressure.solver={kind=\"cholesky\"}"], 2),
+        (
+            "no warm start (pressure from zero)",
+            "fast",
+            vec!["pressure.warm_start=false"],
+            2,
+        ),
+        (
+            "no Verlet skin (candidates every step)",
+            "fast",
+            vec!["neighbours.skin=0"],
+            2,
+        ),
+        (
+            "no cell re-sort",
+            "fast",
+            vec!["neighbours.sort_every=0"],
+            2,
+        ),
+        (
+            "IC(0) in 1 block (sequential triangular solves)",
+            "fast",
+            vec!["pressure.solver.blocks=1"],
+            2,
+        ),
+        (
+            "direct Cholesky instead of ICCG",
+            "fast",
+            vec!["pressure.solver={kind=\"cholesky\"}"],
+            2,
+        ),
         ("seed", "seed", vec![], 2),
     ];
     let rounds = 3;
@@ -267,7 +357,11 @@ fn measure() {
                 })
                 .unwrap_or_else(|e| {
                     eprintln!("    {label} diverged: {e}");
-                    StepCost { median_ms: f64::NAN, stages: Vec::new(), iterations: f64::NAN }
+                    StepCost {
+                        median_ms: f64::NAN,
+                        stages: Vec::new(),
+                        iterations: f64::NAN,
+                    }
                 }),
             );
         }
@@ -276,11 +370,30 @@ fn measure() {
     for (k, (label, name, sets, threads)) in configs.iter().enumerate() {
         let ms = median(results[k].iter().map(|c| c.median_ms).collect());
         // Ratio per round against the shipped configuration of the same round.
-        let ratio = median((0..rounds).map(|r| results[k][r].median_ms / results[0][r].median_ms).collect());
+        let ratio = median(
+            (0..rounds)
+                .map(|r| results[k][r].median_ms / results[0][r].median_ms)
+                .collect(),
+        );
         let it = results[k].iter().map(|c| c.iterations).sum::<f64>() / rounds as f64;
-        let stage = |s: &str| results[k].iter().map(|c| c.stages.iter().find(|x| x.0 == s).map_or(0.0, |x| x.1)).sum::<f64>() / rounds as f64;
-        let sum = results[k].iter().map(|c| c.stages.iter().map(|x| x.1).sum::<f64>()).sum::<f64>() / rounds as f64;
-        let _ = writeln!(ab, "{label},{name},{},{threads},{n},{ms:.3},{ratio:.3},{it:.1},{:.3},{sum:.3}", sets.join(" ").replace(',', ";"), stage("linear_solve"));
+        let stage = |s: &str| {
+            results[k]
+                .iter()
+                .map(|c| c.stages.iter().find(|x| x.0 == s).map_or(0.0, |x| x.1))
+                .sum::<f64>()
+                / rounds as f64
+        };
+        let sum = results[k]
+            .iter()
+            .map(|c| c.stages.iter().map(|x| x.1).sum::<f64>())
+            .sum::<f64>()
+            / rounds as f64;
+        let _ = writeln!(
+            ab,
+            "{label},{name},{},{threads},{n},{ms:.3},{ratio:.3},{it:.1},{:.3},{sum:.3}",
+            sets.join(" ").replace(',', ";"),
+            stage("linear_solve")
+        );
     }
     write("ablation.csv", &ab);
 }
@@ -288,8 +401,12 @@ fn measure() {
 // ------------------------------------------------------------------ render
 
 fn read_csv(name: &str) -> Vec<Vec<String>> {
-    let text = std::fs::read_to_string(out_dir().join(name)).unwrap_or_else(|e| panic!("{name}: {e}; run without MPSLAB_PERF=render first"));
-    text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+    let text = std::fs::read_to_string(out_dir().join(name))
+        .unwrap_or_else(|e| panic!("{name}: {e}; run without MPSLAB_PERF=render first"));
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
 }
 
 fn f(s: &str) -> f64 {
@@ -298,10 +415,18 @@ fn f(s: &str) -> f64 {
 
 /// Least-squares slope of log(ms) against log(particles).
 fn exponent(pts: &[(f64, f64)]) -> f64 {
-    let l: Vec<(f64, f64)> = pts.iter().filter(|p| p.1 > 0.0).map(|p| (p.0.ln(), p.1.ln())).collect();
+    let l: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(|p| p.1 > 0.0)
+        .map(|p| (p.0.ln(), p.1.ln()))
+        .collect();
     let n = l.len() as f64;
-    let (mx, my) = (l.iter().map(|p| p.0).sum::<f64>() / n, l.iter().map(|p| p.1).sum::<f64>() / n);
-    l.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / l.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
+    let (mx, my) = (
+        l.iter().map(|p| p.0).sum::<f64>() / n,
+        l.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    l.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / l.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
 }
 
 fn render() {
@@ -323,14 +448,27 @@ fn render() {
     // Targets.
     let shipped = ab.iter().find(|r| r[0].starts_with("fast (as shipped)"));
     let single = ab.iter().find(|r| r[0] == "fast on 1 thread");
-    let _ = writeln!(md, "## Targets (h0 = 10 m, l0 = 0.1 m, variant `fast`, state 1.5 s into the run)\n");
+    let _ = writeln!(
+        md,
+        "## Targets (h0 = 10 m, l0 = 0.1 m, variant `fast`, state 1.5 s into the run)\n"
+    );
     if let (Some(s), Some(o)) = (shipped, single) {
         let (ms, solve, sum) = (f(&s[5]), f(&s[8]), f(&s[9]));
         let speedup = f(&o[5]) / ms;
         let _ = writeln!(md, "| target | measured | met |\n|---|---|---|");
-        let _ = writeln!(md, "| full step ≤ 30 ms median on 2 threads | {ms:.1} ms ({} particles) | {} |", s[4], if ms <= 30.0 { "yes" } else { "no" });
+        let _ = writeln!(
+            md,
+            "| full step ≤ 30 ms median on 2 threads | {ms:.1} ms ({} particles) | {} |",
+            s[4],
+            if ms <= 30.0 { "yes" } else { "no" }
+        );
         let _ = writeln!(md, "| linear solve ≤ half of the step | {solve:.1} ms of {sum:.1} ms timed stages ({:.0} %) | {} |", 100.0 * solve / sum, if solve <= 0.5 * sum { "yes" } else { "no" });
-        let _ = writeln!(md, "| 2 threads ≥ 1.6× faster than 1 | {speedup:.2}× ({:.1} ms on 1 thread) | {} |", f(&o[5]), if speedup >= 1.6 { "yes" } else { "no" });
+        let _ = writeln!(
+            md,
+            "| 2 threads ≥ 1.6× faster than 1 | {speedup:.2}× ({:.1} ms on 1 thread) | {} |",
+            f(&o[5]),
+            if speedup >= 1.6 { "yes" } else { "no" }
+        );
     }
     // Full study from the run records.
     let mut study = Vec::new();
@@ -365,42 +503,92 @@ fn render() {
                 r.wall_seconds / 60.0,
                 r.seconds_per_simulated_second,
                 r.peak_rss_mib,
-                r.diverged.as_ref().map_or("completed".to_string(), |d| format!("diverged: {}", d.message))
+                r.diverged
+                    .as_ref()
+                    .map_or("completed".to_string(), |d| format!(
+                        "diverged: {}",
+                        d.message
+                    ))
             );
         }
         let _ = writeln!(md, "\nFrom `runs/hydraulic-jump/fast__h*__l0.1/run.json` (`cargo run --release -- compare scenes/sweeps/resolution.toml`); the hydraulic-jump report shows the same runs' accuracy.\n");
     }
     // Ablation.
-    let _ = writeln!(md, "## What each optimisation buys (same state, interleaved rounds)\n");
+    let _ = writeln!(
+        md,
+        "## What each optimisation buys (same state, interleaved rounds)\n"
+    );
     let _ = writeln!(
         md,
         "Each configuration runs 30 steps from the same state, in 3 interleaved rounds; the ratio is the median over \
          rounds of its median step time over the shipped configuration's in the same round (> 1: slower without the \
-         optimisation). Optimisations that are no longer switches (the fused CSR assembly, the allocation-free step, \
+         optimisation). The re-sort row says little: the state was sorted at most 50 steps before, and a particle \
+         order decays over hundreds of steps, so a 30-step window cannot show what sorting saves over a run. \
+         Optimisations that are no longer switches (the fused CSR assembly, the allocation-free step, \
          the parallel block IC(0)) are timed as stages below.\n"
     );
     let _ = writeln!(md, "| configuration | overrides | threads | median step (ms) | × shipped | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|");
     for r in &ab {
-        let _ = writeln!(md, "| {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} |", r[0], if r[2].is_empty() { "–".into() } else { format!("`{}`", r[2].replace(';', ",")) }, r[3], f(&r[5]), f(&r[6]), f(&r[7]), f(&r[8]));
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} |",
+            r[0],
+            if r[2].is_empty() {
+                "–".into()
+            } else {
+                format!("`{}`", r[2].replace(';', ","))
+            },
+            r[3],
+            f(&r[5]),
+            f(&r[6]),
+            f(&r[7]),
+            f(&r[8])
+        );
     }
     // Stages.
     let sizes: Vec<(String, String)> = {
-        let mut v: Vec<(String, String)> = stages.iter().map(|r| (r[0].clone(), r[1].clone())).collect();
+        let mut v: Vec<(String, String)> = stages
+            .iter()
+            .map(|r| (r[0].clone(), r[1].clone()))
+            .collect();
         v.dedup();
         v
     };
-    let _ = writeln!(md, "\n## Stages per size (h0 = 18 m, state 0.3 s into the run, `seed` variant)\n");
-    let _ = writeln!(md, "| stage | {} |\n|---|{}", sizes.iter().map(|s| format!("{} particles (l0 = {})", s.1, s.0)).collect::<Vec<_>>().join(" | "), "---|".repeat(sizes.len()));
+    let _ = writeln!(
+        md,
+        "\n## Stages per size (h0 = 18 m, state 0.3 s into the run, `seed` variant)\n"
+    );
+    let _ = writeln!(
+        md,
+        "| stage | {} |\n|---|{}",
+        sizes
+            .iter()
+            .map(|s| format!("{} particles (l0 = {})", s.1, s.0))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(sizes.len())
+    );
     let mut names: Vec<String> = stages.iter().map(|r| r[2].clone()).collect();
     names.dedup();
     let mut seen = std::collections::HashSet::new();
     names.retain(|n| seen.insert(n.clone()));
     for name in &names {
-        let cells: Vec<String> = sizes.iter().map(|s| stages.iter().find(|r| r[0] == s.0 && &r[2] == name).map_or("–".into(), |r| format!("{:.2} ms", f(&r[3])))).collect();
+        let cells: Vec<String> = sizes
+            .iter()
+            .map(|s| {
+                stages
+                    .iter()
+                    .find(|r| r[0] == s.0 && &r[2] == name)
+                    .map_or("–".into(), |r| format!("{:.2} ms", f(&r[3])))
+            })
+            .collect();
         let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
     }
     // Solvers and scaling.
-    let _ = writeln!(md, "\n## Linear solvers on the pressure matrix, and how they scale\n");
+    let _ = writeln!(
+        md,
+        "\n## Linear solvers on the pressure matrix, and how they scale\n"
+    );
     let _ = writeln!(md, "From a zero start to a relative residual of 1e-8 (the steps warm-start, see above). Exponent: least-squares slope of log(time) against log(particles) over the three sizes (1 = linear).\n");
     let mut snames: Vec<String> = Vec::new();
     for r in &solvers {
@@ -408,7 +596,16 @@ fn render() {
             snames.push(r[4].clone());
         }
     }
-    let _ = writeln!(md, "| solver | {} | exponent |\n|---|{}---|", sizes.iter().map(|s| format!("{} particles", s.1)).collect::<Vec<_>>().join(" | "), "---|".repeat(sizes.len()));
+    let _ = writeln!(
+        md,
+        "| solver | {} | exponent |\n|---|{}---|",
+        sizes
+            .iter()
+            .map(|s| format!("{} particles", s.1))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(sizes.len())
+    );
     let mut lines = Vec::new();
     for (k, name) in snames.iter().enumerate() {
         let rows: Vec<&Vec<String>> = solvers.iter().filter(|r| &r[4] == name).collect();
@@ -431,21 +628,49 @@ fn render() {
                 c
             })
             .collect();
-        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (f(&r[1]), f(&r[5]) + f(&r[6]))).collect();
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (f(&r[1]), f(&r[5]) + f(&r[6])))
+            .collect();
         let e = exponent(&pts);
         let _ = writeln!(md, "| {name} | {} | {e:.2} |", cells.join(" | "));
-        lines.push(Line { label: name.clone(), points: pts.iter().map(|p| (p.0.log10(), p.1.log10())).collect(), colour: PALETTE[k % PALETTE.len()], markers: true });
+        lines.push(Line {
+            label: name.clone(),
+            points: pts.iter().map(|p| (p.0.log10(), p.1.log10())).collect(),
+            colour: PALETTE[k % PALETTE.len()],
+            markers: true,
+        });
     }
     let _ = writeln!(md, "\nMatrix sizes: {}.\n", {
-        let mut v: Vec<String> = solvers.iter().map(|r| format!("{} unknowns / {} non-zeros", r[2], r[3])).collect();
+        let mut v: Vec<String> = solvers
+            .iter()
+            .map(|r| format!("{} unknowns / {} non-zeros", r[2], r[3]))
+            .collect();
         v.dedup();
         v.join(", ")
     });
-    plot::chart(&out_dir().join("solver_scaling.svg"), "Linear solvers: time against size (log10)", "log10 particles", "log10 ms", &lines, &[]).unwrap();
+    plot::chart(
+        &out_dir().join("solver_scaling.svg"),
+        "Linear solvers: time against size (log10)",
+        "log10 particles",
+        "log10 ms",
+        &lines,
+        &[],
+    )
+    .unwrap();
     let _ = writeln!(md, "![solver scaling](solver_scaling.svg)\n");
     // Steps.
     let _ = writeln!(md, "## A whole step per variant (h0 = 18 m)\n");
-    let _ = writeln!(md, "| variant | threads | {} | exponent |\n|---|---|{}---|", sizes.iter().map(|s| format!("{} particles", s.1)).collect::<Vec<_>>().join(" | "), "---|".repeat(sizes.len()));
+    let _ = writeln!(
+        md,
+        "| variant | threads | {} | exponent |\n|---|---|{}---|",
+        sizes
+            .iter()
+            .map(|s| format!("{} particles", s.1))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(sizes.len())
+    );
     let mut keys: Vec<(String, String)> = Vec::new();
     for r in &steps {
         let k = (r[2].clone(), r[3].clone());
@@ -454,13 +679,31 @@ fn render() {
         }
     }
     for (name, threads) in &keys {
-        let rows: Vec<&Vec<String>> = steps.iter().filter(|r| &r[2] == name && &r[3] == threads).collect();
+        let rows: Vec<&Vec<String>> = steps
+            .iter()
+            .filter(|r| &r[2] == name && &r[3] == threads)
+            .collect();
         let cells: Vec<String> = rows
             .iter()
-            .map(|r| if f(&r[4]).is_finite() { format!("{:.1} ms ({} it.)", f(&r[4]), r[5]) } else { "diverged¹".into() })
+            .map(|r| {
+                if f(&r[4]).is_finite() {
+                    format!("{:.1} ms ({} it.)", f(&r[4]), r[5])
+                } else {
+                    "diverged¹".into()
+                }
+            })
             .collect();
-        let pts: Vec<(f64, f64)> = rows.iter().map(|r| (f(&r[1]), f(&r[4]))).filter(|p| p.1.is_finite()).collect();
-        let _ = writeln!(md, "| {name} | {threads} | {} | {:.2} |", cells.join(" | "), exponent(&pts));
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (f(&r[1]), f(&r[4])))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {name} | {threads} | {} | {:.2} |",
+            cells.join(" | "),
+            exponent(&pts)
+        );
     }
     if steps.iter().any(|r| !f(&r[4]).is_finite()) {
         let _ = writeln!(
@@ -469,9 +712,18 @@ fn render() {
              of it (a kernel or detector change at a developed flow), so it has no time at this size."
         );
     }
-    let _ = writeln!(md, "\nWhere a step's time goes (ms per step, from the run's stage timers):\n");
+    let _ = writeln!(
+        md,
+        "\nWhere a step's time goes (ms per step, from the run's stage timers):\n"
+    );
     for r in steps.iter().filter(|r| r[2] == "fast") {
-        let _ = writeln!(md, "- `fast`, {} particles, {} thread(s): {}", r[1], r[3], r[6].replace(';', ", ").replace('=', " "));
+        let _ = writeln!(
+            md,
+            "- `fast`, {} particles, {} thread(s): {}",
+            r[1],
+            r[3],
+            r[6].replace(';', ", ").replace('=', " ")
+        );
     }
     let _ = writeln!(md, "\nNumbers: [stages.csv](stages.csv), [solvers.csv](solvers.csv), [steps.csv](steps.csv), [ablation.csv](ablation.csv).");
     write("README.md", &md);

@@ -177,6 +177,7 @@ pub fn run(
     opts: &RunOptions,
     observers: &mut [&mut dyn Observer],
 ) -> Result<RunResult, RunError> {
+    record::reset_peak_rss();
     if rayon::current_thread_index().is_some() {
         return run_in_pool(scene, scene_file, variant, variant_file, opts, observers);
     }

@@ -155,11 +155,19 @@ pub struct RunRecord {
     /// Largest explicit-viscosity stability number and sub-steps.
     pub viscosity_stability_number_max: f64,
     pub viscosity_substeps_max: u32,
-    /// Peak resident memory of the process, MiB (VmHWM).
+    /// Peak resident memory of the process during the run, MiB (VmHWM,
+    /// reset at the start of the run where the kernel allows; otherwise
+    /// the process's peak so far, which in a sweep includes earlier runs).
     pub peak_rss_mib: f64,
     /// Set when the run continued from a checkpoint (its step and time).
     pub resumed_from: Option<(u64, f64)>,
     pub started_unix: u64,
+}
+
+/// Reset the process's peak resident memory (Linux ≥ 4.0: writing 5 to
+/// /proc/self/clear_refs), so that the next reading belongs to one run.
+pub fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 pub fn peak_rss_mib() -> f64 {

@@ -526,6 +526,12 @@ pub fn render(runs_dir: &Path, out: &Path) -> Result<Summary, String> {
     let _ = writeln!(md, "\n## 4. What accuracy costs in time\n");
     let _ = writeln!(
         md,
+        "Stage columns are wall seconds over the whole run. Peak RSS is the process's resident high-water mark, reset \
+         at the start of each run; runs recorded before that reset existed (mpslab revisions before this report's \
+         newest) carry the peak of their whole sweep process so far, so theirs is an upper bound.\n"
+    );
+    let _ = writeln!(
+        md,
         "| run | wall (s) | s per simulated s | steps | particles | pressure it. mean / max | Dirichlet rows mean | \
          neighbours | free surface | viscosity | assembly | linear solve | correction | peak RSS (MiB) |"
     );

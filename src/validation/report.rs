@@ -177,7 +177,14 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
             );
             if h.run.diverged.is_some() {
                 // The measuring window (second half) may not have been reached: no figures.
-                let _ = writeln!(md, "| {} | {} | {} | – | – | – | – | – | – | {} |", v.name, l0, h.layers, status(&h.run));
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | – | – | – | – | – | – | {} |",
+                    v.name,
+                    l0,
+                    h.layers,
+                    status(&h.run)
+                );
             } else {
                 let _ = writeln!(
                     md,
@@ -514,7 +521,10 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
              Z(T) − Z_finest(T) for T ≤ 3 at the two coarser spacings, and the order p that fits \
              d(l0) = C (l0^p − l0_finest^p).\n"
         );
-        let _ = writeln!(md, "| case | variant | l0 → error | observed order |\n|---|---|---|---|");
+        let _ = writeln!(
+            md,
+            "| case | variant | l0 → error | observed order |\n|---|---|---|---|"
+        );
         let cell = |l: Real, e: Real, diverged: bool, digits: usize| {
             if diverged {
                 format!("{l:.digits$}: diverged")
@@ -523,23 +533,75 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
             }
         };
         for (_, name) in &vs {
-            let hs: Vec<&Hydrostatic> = hydro.iter().filter(|(n, _)| n == &name.name).map(|(_, h)| h).collect();
-            let fit: Vec<(Real, Real)> = hs.iter().filter(|h| h.run.diverged.is_none()).map(|h| (h.run.l0, h.profile_l2)).collect();
-            let cells: Vec<String> = hs.iter().map(|h| cell(h.run.l0, h.profile_l2, h.run.diverged.is_some(), 4)).collect();
-            let _ = writeln!(md, "| hydrostatic (L2 of p) | {} | {} | {:.2} |", name.name, cells.join(", "), order(&fit));
+            let hs: Vec<&Hydrostatic> = hydro
+                .iter()
+                .filter(|(n, _)| n == &name.name)
+                .map(|(_, h)| h)
+                .collect();
+            let fit: Vec<(Real, Real)> = hs
+                .iter()
+                .filter(|h| h.run.diverged.is_none())
+                .map(|h| (h.run.l0, h.profile_l2))
+                .collect();
+            let cells: Vec<String> = hs
+                .iter()
+                .map(|h| cell(h.run.l0, h.profile_l2, h.run.diverged.is_some(), 4))
+                .collect();
+            let _ = writeln!(
+                md,
+                "| hydrostatic (L2 of p) | {} | {} | {:.2} |",
+                name.name,
+                cells.join(", "),
+                order(&fit)
+            );
         }
         for scene in ["dam_break", "dam_break_martin_moyce"] {
             for (_, name) in &vs {
-                let ds: Vec<&DamBreak> = dams.iter().filter(|(n, d)| n == &name.name && d.scene == scene).map(|(_, d)| d).collect();
-                let fit: Vec<(Real, Real)> = ds.iter().filter(|d| d.run.diverged.is_none()).map(|d| (d.run.l0, d.vs_martin_moyce.rms_shifted)).collect();
-                let cells: Vec<String> = ds.iter().map(|d| cell(d.run.l0, d.vs_martin_moyce.rms_shifted, d.run.diverged.is_some(), 5)).collect();
-                let _ = writeln!(md, "| {scene} (front vs M&M, shifted RMS) | {} | {} | {:.2} |", name.name, cells.join(", "), order(&fit));
+                let ds: Vec<&DamBreak> = dams
+                    .iter()
+                    .filter(|(n, d)| n == &name.name && d.scene == scene)
+                    .map(|(_, d)| d)
+                    .collect();
+                let fit: Vec<(Real, Real)> = ds
+                    .iter()
+                    .filter(|d| d.run.diverged.is_none())
+                    .map(|d| (d.run.l0, d.vs_martin_moyce.rms_shifted))
+                    .collect();
+                let cells: Vec<String> = ds
+                    .iter()
+                    .map(|d| {
+                        cell(
+                            d.run.l0,
+                            d.vs_martin_moyce.rms_shifted,
+                            d.run.diverged.is_some(),
+                            5,
+                        )
+                    })
+                    .collect();
+                let _ = writeln!(
+                    md,
+                    "| {scene} (front vs M&M, shifted RMS) | {} | {} | {:.2} |",
+                    name.name,
+                    cells.join(", "),
+                    order(&fit)
+                );
                 if let Some((finest, coarser)) = ds.split_last() {
                     if finest.run.diverged.is_none() && coarser.len() >= 2 {
-                        let d: Vec<(Real, Real)> = coarser.iter().map(|c| (c.run.l0, curve_distance(&c.front, &finest.front, 3.0))).collect();
+                        let d: Vec<(Real, Real)> = coarser
+                            .iter()
+                            .map(|c| (c.run.l0, curve_distance(&c.front, &finest.front, 3.0)))
+                            .collect();
                         let p = self_order(&d, finest.run.l0);
-                        let cells: Vec<String> = d.iter().map(|(l, e)| format!("{l:.5}: {e:.3}")).collect();
-                        let _ = writeln!(md, "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {:.2} |", finest.run.l0, name.name, cells.join(", "), p);
+                        let cells: Vec<String> =
+                            d.iter().map(|(l, e)| format!("{l:.5}: {e:.3}")).collect();
+                        let _ = writeln!(
+                            md,
+                            "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {:.2} |",
+                            finest.run.l0,
+                            name.name,
+                            cells.join(", "),
+                            p
+                        );
                     }
                 }
             }
