@@ -102,6 +102,14 @@ fn self_order(d: &[(Real, Real)], h: Real) -> Real {
     0.5 * (lo + hi)
 }
 
+fn fmt_order(p: Real) -> String {
+    if p.is_finite() {
+        format!("{p:.2}")
+    } else {
+        "–".into()
+    }
+}
+
 fn order(h: &[(Real, Real)]) -> Real {
     // Least-squares slope of log(error) against log(l0).
     let pts: Vec<(Real, Real)> = h
@@ -549,10 +557,10 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
                 .collect();
             let _ = writeln!(
                 md,
-                "| hydrostatic (L2 of p) | {} | {} | {:.2} |",
+                "| hydrostatic (L2 of p) | {} | {} | {} |",
                 name.name,
                 cells.join(", "),
-                order(&fit)
+                fmt_order(order(&fit))
             );
         }
         for scene in ["dam_break", "dam_break_martin_moyce"] {
@@ -580,10 +588,10 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
                     .collect();
                 let _ = writeln!(
                     md,
-                    "| {scene} (front vs M&M, shifted RMS) | {} | {} | {:.2} |",
+                    "| {scene} (front vs M&M, shifted RMS) | {} | {} | {} |",
                     name.name,
                     cells.join(", "),
-                    order(&fit)
+                    fmt_order(order(&fit))
                 );
                 if let Some((finest, coarser)) = ds.split_last() {
                     if finest.run.diverged.is_none() && coarser.len() >= 2 {
@@ -596,17 +604,26 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
                             d.iter().map(|(l, e)| format!("{l:.5}: {e:.3}")).collect();
                         let _ = writeln!(
                             md,
-                            "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {:.2} |",
+                            "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {} |",
                             finest.run.l0,
                             name.name,
                             cells.join(", "),
-                            p
+                            if p.is_finite() {
+                                format!("{p:.2}")
+                            } else {
+                                "not asymptotic¹".into()
+                            }
                         );
                     }
                 }
             }
         }
-        let _ = writeln!(md);
+        let _ = writeln!(
+            md,
+            "\n¹ The distance to the finest front shrinks more slowly from the coarsest to the middle spacing than \
+             any order p > 0 allows: the three spacings are not yet in the asymptotic range for the front. A dash: \
+             fewer than two completed resolutions.\n"
+        );
     }
 
     // ------------------------------------------------------------ stability
