@@ -396,7 +396,10 @@ fn measure() {
         );
     }
     write("ablation.csv", &ab);
-    write("measured_revision.txt", mpslab::measure::record::GIT_REVISION);
+    write(
+        "measured_revision.txt",
+        mpslab::measure::record::GIT_REVISION,
+    );
 }
 
 // ------------------------------------------------------------------ render
@@ -435,7 +438,8 @@ fn render() {
     let solvers = read_csv("solvers.csv");
     let steps = read_csv("steps.csv");
     let ab = read_csv("ablation.csv");
-    let rev = std::fs::read_to_string(out_dir().join("measured_revision.txt")).unwrap_or_else(|_| "unknown".into());
+    let rev = std::fs::read_to_string(out_dir().join("measured_revision.txt"))
+        .unwrap_or_else(|_| "unknown".into());
     let mut md = String::new();
     let _ = writeln!(md, "# Performance\n");
     let _ = writeln!(
