@@ -417,6 +417,17 @@ fn f(s: &str) -> f64 {
     s.parse().unwrap_or(f64::NAN)
 }
 
+/// The distinct items in first-seen order.
+fn unique<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut v = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
+        }
+    }
+    v
+}
+
 /// Least-squares slope of log(ms) against log(particles).
 fn exponent(pts: &[(f64, f64)]) -> f64 {
     let l: Vec<(f64, f64)> = pts
@@ -551,14 +562,14 @@ fn render() {
         );
     }
     // Stages.
-    let sizes: Vec<(String, String)> = {
-        let mut v: Vec<(String, String)> = stages
-            .iter()
-            .map(|r| (r[0].clone(), r[1].clone()))
-            .collect();
-        v.dedup();
-        v
-    };
+    let sizes = unique(stages.iter().map(|r| (r[0].clone(), r[1].clone())));
+    // Header cells of the per-size tables, and their separator.
+    let particle_cols = sizes
+        .iter()
+        .map(|s| format!("{} particles", s.1))
+        .collect::<Vec<_>>()
+        .join(" | ");
+    let size_rule = "---|".repeat(sizes.len());
     let _ = writeln!(
         md,
         "\n## Stages per size (h0 = 18 m, state 0.3 s into the run, `seed` variant)\n"
@@ -571,13 +582,9 @@ fn render() {
             .map(|s| format!("{} particles (l0 = {})", s.1, s.0))
             .collect::<Vec<_>>()
             .join(" | "),
-        "---|".repeat(sizes.len())
+        size_rule
     );
-    let mut names: Vec<String> = stages.iter().map(|r| r[2].clone()).collect();
-    names.dedup();
-    let mut seen = std::collections::HashSet::new();
-    names.retain(|n| seen.insert(n.clone()));
-    for name in &names {
+    for name in &unique(stages.iter().map(|r| r[2].clone())) {
         let cells: Vec<String> = sizes
             .iter()
             .map(|s| {
@@ -595,21 +602,10 @@ fn render() {
         "\n## Linear solvers on the pressure matrix, and how they scale\n"
     );
     let _ = writeln!(md, "From a zero start to a relative residual of 1e-8 (the steps warm-start, see above). Exponent: least-squares slope of log(time) against log(particles) over the three sizes (1 = linear).\n");
-    let mut snames: Vec<String> = Vec::new();
-    for r in &solvers {
-        if !snames.contains(&r[4]) {
-            snames.push(r[4].clone());
-        }
-    }
+    let snames = unique(solvers.iter().map(|r| r[4].clone()));
     let _ = writeln!(
         md,
-        "| solver | {} | exponent |\n|---|{}---|",
-        sizes
-            .iter()
-            .map(|s| format!("{} particles", s.1))
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(sizes.len())
+        "| solver | {particle_cols} | exponent |\n|---|{size_rule}---|"
     );
     let mut lines = Vec::new();
     for (k, name) in snames.iter().enumerate() {
@@ -646,14 +642,16 @@ fn render() {
             markers: true,
         });
     }
-    let _ = writeln!(md, "\nMatrix sizes: {}.\n", {
-        let mut v: Vec<String> = solvers
-            .iter()
-            .map(|r| format!("{} unknowns / {} non-zeros", r[2], r[3]))
-            .collect();
-        v.dedup();
-        v.join(", ")
-    });
+    let _ = writeln!(
+        md,
+        "\nMatrix sizes: {}.\n",
+        unique(
+            solvers
+                .iter()
+                .map(|r| format!("{} unknowns / {} non-zeros", r[2], r[3]))
+        )
+        .join(", ")
+    );
     plot::chart(
         &out_dir().join("solver_scaling.svg"),
         "Linear solvers: time against size (log10)",
@@ -668,22 +666,9 @@ fn render() {
     let _ = writeln!(md, "## A whole step per variant (h0 = 18 m)\n");
     let _ = writeln!(
         md,
-        "| variant | threads | {} | exponent |\n|---|---|{}---|",
-        sizes
-            .iter()
-            .map(|s| format!("{} particles", s.1))
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(sizes.len())
+        "| variant | threads | {particle_cols} | exponent |\n|---|---|{size_rule}---|"
     );
-    let mut keys: Vec<(String, String)> = Vec::new();
-    for r in &steps {
-        let k = (r[2].clone(), r[3].clone());
-        if !keys.contains(&k) {
-            keys.push(k);
-        }
-    }
-    for (name, threads) in &keys {
+    for (name, threads) in &unique(steps.iter().map(|r| (r[2].clone(), r[3].clone()))) {
         let rows: Vec<&Vec<String>> = steps
             .iter()
             .filter(|r| &r[2] == name && &r[3] == threads)

@@ -54,6 +54,28 @@ pub struct Counters {
     pub added: u64,
 }
 
+/// What the explicit predictor reads, from the simulation's fields (a free
+/// function so that the caller can borrow the output buffer alongside).
+fn predictor_input<'a>(
+    pairs: &'a Pairs,
+    particles: &'a Particles,
+    force: &'a [Vector],
+    constants: &Constants,
+    dt: Real,
+) -> PredictorInput<'a> {
+    PredictorInput {
+        pairs,
+        kind: &particles.kind,
+        vel: &particles.vel,
+        force,
+        dt,
+        nu: constants.nu,
+        laplacian_coef: constants.laplacian_coef,
+        face: &particles.face,
+        l0: constants.l0,
+    }
+}
+
 /// A simulation in progress.
 pub struct Simulation {
     pub constants: Constants,
@@ -344,17 +366,13 @@ impl Simulation {
             self.refresh_pairs(Rows::Fluid);
         }
         let t = Instant::now();
-        let input = PredictorInput {
-            pairs: &self.pairs,
-            kind: &self.particles.kind,
-            vel: &self.particles.vel,
-            force: &self.force,
+        let input = predictor_input(
+            &self.pairs,
+            &self.particles,
+            &self.force,
+            &self.constants,
             dt,
-            nu: self.constants.nu,
-            laplacian_coef: self.constants.laplacian_coef,
-            face: &self.particles.face,
-            l0: self.constants.l0,
-        };
+        );
         match self.viscosity.as_mut() {
             Some(v) => {
                 report.viscosity = Some(v.predict(&input, &mut self.vel_star)?);
@@ -513,17 +531,13 @@ impl Simulation {
     pub fn bench_viscosity(&mut self, scheme: &mut dyn Viscosity, dt: Real) -> ViscosityStats {
         self.resize_scratch();
         self.refresh_pairs(Rows::Fluid);
-        let input = PredictorInput {
-            pairs: &self.pairs,
-            kind: &self.particles.kind,
-            vel: &self.particles.vel,
-            force: &self.force,
+        let input = predictor_input(
+            &self.pairs,
+            &self.particles,
+            &self.force,
+            &self.constants,
             dt,
-            nu: self.constants.nu,
-            laplacian_coef: self.constants.laplacian_coef,
-            face: &self.particles.face,
-            l0: self.constants.l0,
-        };
+        );
         scheme
             .predict(&input, &mut self.vel_star)
             .expect("viscosity in a benchmark")

@@ -662,9 +662,9 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
         ("drop: free fall and impact on a floor", "drop", vec![]),
     ];
     for (label, scene, sets) in &hard {
+        let s = cases::build(scene, sets)?;
         for (_, v) in &vs {
             log(&format!("hard case {scene} {}", v.name));
-            let s = cases::build(scene, sets)?;
             let r = cases::stability_run(&s, v)?;
             let _ = writeln!(
                 md,
