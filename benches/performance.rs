@@ -606,7 +606,7 @@ fn render() {
          optimisation). The re-sort row says little: the state was sorted at most 50 steps before, and a particle \
          order decays over hundreds of steps, so a 30-step window cannot show what sorting saves over a run. \
          Optimisations that are no longer switches (the fused CSR assembly, the allocation-free step, \
-         the parallel block IC(0)) are timed as stages below.\n"
+         the IC(0) cut into parallel ranges) are timed as stages below.\n"
     );
     let _ = writeln!(md, "| configuration | overrides | threads | median step (ms) | × shipped | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|");
     for r in &ab {

@@ -44,7 +44,12 @@ fn main() {
             let mut ic = Ic0::default();
             println!(
                 "ic0 factorise {:.3} ms",
-                time(100, || ic.factorise(&m, 1).unwrap())
+                time(100, || ic
+                    .factorise(
+                        &m,
+                        std::env::var("ONLY_FACTORISE").unwrap().parse().unwrap()
+                    )
+                    .unwrap())
             );
             return;
         }
@@ -55,8 +60,9 @@ fn main() {
         for blocks in [1, 4] {
             let mut ic = Ic0::default();
             println!(
-                "ic0 factorise {:.3} ms (blocks {blocks})",
-                time(10, || ic.factorise(&m, blocks).unwrap())
+                "ic0 factorise {:.3} ms (blocks {blocks}, separator {} rows)",
+                time(10, || ic.factorise(&m, blocks).unwrap()),
+                ic.separator_len()
             );
             println!(
                 "ic0 apply     {:.3} ms (blocks {blocks})",

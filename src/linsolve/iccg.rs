@@ -19,11 +19,11 @@ pub struct IccgParams {
     /// Give up (with an error) after this many iterations. Default 5000.
     #[serde(default = "super::default_max_iter")]
     pub max_iter: u32,
-    /// Diagonal blocks of the factor: 1 is the classic IC(0); more blocks
-    /// (block-Jacobi IC(0), couplings between blocks dropped from the
-    /// preconditioner only) let the factorisation and the triangular solves
-    /// run in parallel, at the price of a few more iterations. A fixed
-    /// number, so results do not depend on the thread count. Default 1.
+    /// Ranges the rows are cut into: 1 is the classic IC(0) in the
+    /// matrix's order; more ranges (a separator along each cut eliminated
+    /// last, see [`Ic0`]) let the factorisation and the triangular solves
+    /// run in parallel, with nothing dropped. A fixed number, so results do
+    /// not depend on the thread count. Default 1.
     #[serde(default = "one")]
     pub blocks: usize,
 }
@@ -48,243 +48,496 @@ impl IccgParams {
 }
 
 /// Incomplete Cholesky factor with zero fill, IC(0): A ≈ L Lᵀ with L on the
-/// lower-triangular pattern of A (Meijerink & van der Vorst 1977), on
-/// `blocks` diagonal blocks of equal size. Exists for every M-matrix, which
-/// the MPS Laplacian with Dirichlet rows removed is. Off-diagonal values are
-/// stored in f32 (halving the memory traffic of the triangular solves); the
-/// pivots are computed and kept in f64.
+/// lower-triangular pattern of A (Meijerink & van der Vorst 1977). Exists
+/// for every M-matrix, which the MPS Laplacian with Dirichlet rows removed
+/// is.
+///
+/// Parallel by a one-level nested dissection (George 1973): the rows are
+/// cut into `blocks` ranges of equal non-zeros, and every row with a
+/// neighbour in an earlier range joins a separator that is eliminated last.
+/// No two ranges are then coupled, so they factorise and solve in parallel,
+/// and the separator (the rows along the cuts, a few per cent) runs alone.
+/// Unlike block-Jacobi IC(0) nothing is dropped: it is the complete IC(0)
+/// of the reordered matrix, so the cuts need not be where the interface is
+/// short. Off-diagonal values are stored in f32 (halving the memory
+/// traffic of the triangular solves); the pivots are computed and kept in
+/// f64. Results depend on `blocks`, never on the thread count.
 #[derive(Default, Clone, Debug)]
 pub struct Ic0 {
     n: usize,
+    /// Row ranges of the cut (original numbering): range b is
+    /// `starts[b]..starts[b + 1]`.
     starts: Vec<usize>,
-    /// Strictly lower part of L within each block, by rows.
+    /// Separator membership of each row, and whether a range row has
+    /// separator rows among its earlier columns.
+    shape: Vec<RowShape>,
+    /// Elimination order: each range's other rows ascending, range by
+    /// range, then the separator ascending.
+    order: Vec<u32>,
+    /// Position of each row in `order`.
+    position: Vec<u32>,
+    /// Range b eliminates positions `first[b]..first[b + 1]`; the separator
+    /// holds `first[blocks]..n`.
+    first: Vec<usize>,
+    /// Strictly lower part of L by positions; columns are original row
+    /// numbers, in elimination order.
     l_ptr: Vec<u32>,
     l_col: Vec<u32>,
     l_val: Vec<f32>,
-    /// Strictly upper part of Lᵀ (= L by columns), by rows.
+    /// Strictly upper part of Lᵀ (= L by columns), by positions.
     u_ptr: Vec<u32>,
     u_col: Vec<u32>,
     u_val: Vec<f32>,
+    /// 1 / L_pp by positions.
     inv_diag: Vec<f64>,
     u_fill: Vec<u32>,
-    /// Per-block dense work rows of the factorisation (reused).
+    /// Dense work rows of the factorisation, one per range (over its rows)
+    /// and one over all rows for the separator (reused).
     markers: Vec<Vec<f64>>,
 }
 
+/// Where a row stands in the cut.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum RowShape {
+    /// In a range, with no separator row among its earlier columns.
+    #[default]
+    Clear,
+    /// In a range, next to separator rows of its range.
+    NearSeparator,
+    /// In the separator.
+    Separator,
+}
+
+/// Visit the lower part of row `i` (sorted columns `cols`) in the
+/// elimination order, as indices into the row: rows outside the separator
+/// keep their earlier non-separator columns (all in their own range);
+/// separator rows take every non-separator column, then the earlier
+/// separator columns.
+#[inline(always)]
+fn for_lower(cols: &[u32], i: usize, shape: &[RowShape], mut visit: impl FnMut(usize)) {
+    let below = cols.partition_point(|&j| (j as usize) < i);
+    let separator = |j: u32| shape[j as usize] == RowShape::Separator;
+    if shape[i] == RowShape::Clear {
+        // The common case: no separator row among the earlier columns.
+        for k in 0..below {
+            visit(k);
+        }
+    } else if separator(i as u32) {
+        for (k, &j) in cols.iter().enumerate() {
+            if !separator(j) {
+                visit(k);
+            }
+        }
+        for (k, &j) in cols[..below].iter().enumerate() {
+            if separator(j) {
+                visit(k);
+            }
+        }
+    } else {
+        for (k, &j) in cols[..below].iter().enumerate() {
+            if !separator(j) {
+                visit(k);
+            }
+        }
+    }
+}
+
 impl Ic0 {
-    /// Factorise `a` (sorted rows, symmetric) on `blocks` blocks. Reuses the buffers.
+    /// Factorise `a` (sorted rows, symmetric) cut into `blocks` ranges. Reuses the buffers.
     pub fn factorise(&mut self, a: &CsrMatrix, blocks: usize) -> Result<(), SolveError> {
         let n = a.n;
         self.n = n;
         let nb = blocks.clamp(1, n.max(1));
-        // Equal row counts. Splitting at equal non-zeros instead moved the
-        // cut of the cell-ordered hydraulic-jump matrix to a longer interface
-        // and raised the iterations from 18 to 23 (solver_profile, 13 401
-        // unknowns), so the plain split stays.
-        self.starts.clear();
-        self.starts.extend((0..=nb).map(|k| k * n / nb));
-        let starts = &self.starts;
-        let block_of_start = |i: usize| starts[starts.partition_point(|&s| s <= i) - 1];
-        // Row lengths of the strictly lower part inside each row's block.
+        self.cut(a, nb);
+        let (order, position, shape) = (&self.order, &self.position, &self.shape);
+        // Row lengths of L by positions.
         self.l_ptr.resize(n + 1, 0);
         self.l_ptr[0] = 0;
         self.l_ptr[1..]
             .par_iter_mut()
             .with_min_len(2048)
             .enumerate()
-            .for_each(|(i, len)| {
-                let lo = block_of_start(i) as u32;
-                // Sorted row: the in-block strictly lower part is one run.
-                let (c, _) = a.row(i);
-                *len = (c.partition_point(|&j| (j as usize) < i) - c.partition_point(|&j| j < lo))
-                    as u32;
+            .for_each(|(p, len)| {
+                let i = order[p] as usize;
+                let mut count = 0;
+                for_lower(a.row(i).0, i, shape, |_| count += 1);
+                *len = count;
             });
-        for i in 0..n {
-            self.l_ptr[i + 1] += self.l_ptr[i];
+        for p in 0..n {
+            self.l_ptr[p + 1] += self.l_ptr[p];
         }
         let nnz = self.l_ptr[n] as usize;
         self.l_col.resize(nnz, 0);
         self.l_val.resize(nnz, 0.0);
         self.inv_diag.resize(n, 0.0);
-        self.markers.resize(nb, Vec::new());
+        self.markers.resize(nb + 1, Vec::new());
+        let (starts, first, l_ptr) = (&self.starts, &self.first, &self.l_ptr);
+        let (ranges, sep_marker) = self.markers.split_at_mut(nb);
         let (wc, wv, wd) = (
             DisjointWriter::new(&mut self.l_col),
             DisjointWriter::new(&mut self.l_val),
             DisjointWriter::new(&mut self.inv_diag),
         );
-        let l_ptr = &self.l_ptr;
-        let failure =
-            self.markers
-                .par_iter_mut()
-                .enumerate()
-                .map(|(b, marker)| -> Result<(), SolveError> {
-                    let (lo, hi) = (starts[b], starts[b + 1]);
-                    let (e0, e1) = (l_ptr[lo] as usize, l_ptr[hi] as usize);
-                    // SAFETY: blocks own disjoint row ranges and entry ranges.
-                    let (col, val, inv) =
-                        unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wd.slice(lo..hi)) };
-                    // Dense copy of the current row's finished L values (0 elsewhere),
-                    // so the inner sum is a branch-free gather.
-                    marker.clear();
-                    marker.resize(hi - lo, 0.0);
-                    for i in lo..hi {
-                        let (c, v) = a.row(i);
-                        // The in-block strictly lower part is a contiguous run of the sorted row.
-                        let p0 = c.partition_point(|&j| (j as usize) < lo);
-                        let p1 = c.partition_point(|&j| (j as usize) < i);
-                        let aii = if p1 < c.len() && c[p1] as usize == i {
-                            v[p1]
-                        } else {
-                            0.0
-                        };
-                        let rs = l_ptr[i] as usize - e0;
-                        let len = p1 - p0;
-                        debug_assert_eq!(rs + len, l_ptr[i + 1] as usize - e0);
-                        for t in 0..len {
-                            col[rs + t] = c[p0 + t];
-                        }
-                        // L_ij = (a_ij − Σ_{m<j} L_im L_jm) / L_jj, j ascending: every L_im
-                        // with m < j is final when row j's entries are visited.
-                        for t in 0..len {
-                            let j = c[p0 + t] as usize;
-                            let (ja, jb) = (l_ptr[j] as usize - e0, l_ptr[j + 1] as usize - e0);
-                            let mut s = 0.0f64;
-                            for e in ja..jb {
-                                // SAFETY: e < jb <= e1 - e0 (row j lies in this block) and
-                                // lo <= col[e] < hi, so col[e] - lo < marker.len().
-                                unsafe {
-                                    s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
-                                        * *val.get_unchecked(e) as f64;
-                                }
-                            }
-                            let l = ((v[p0 + t] - s) * inv[j - lo]) as f32;
-                            val[rs + t] = l;
-                            marker[j - lo] = l as f64;
-                        }
-                        let mut sq = 0.0f64;
-                        for t in 0..len {
-                            marker[c[p0 + t] as usize - lo] = 0.0;
-                            sq += val[rs + t] as f64 * val[rs + t] as f64;
-                        }
-                        let d = aii - sq;
-                        if !(d > 0.0) {
-                            return Err(SolveError::NotPositiveDefinite {
-                                solver: "iccg",
-                                row: i,
-                                pivot: d,
-                            });
-                        }
-                        inv[i - lo] = 1.0 / d.sqrt();
-                    }
-                    Ok(())
-                });
-        // Report the first failing block (deterministic: by block index);
-        // a reduction, so the happy path allocates nothing.
-        if let Some((_, e)) = failure
+        // The ranges in parallel: a range's rows reach only its own rows.
+        let failure = ranges
+            .par_iter_mut()
+            .enumerate()
+            .map(|(b, marker)| -> Result<(), SolveError> {
+                let (p0, p1) = (first[b], first[b + 1]);
+                let (e0, e1) = (l_ptr[p0] as usize, l_ptr[p1] as usize);
+                // SAFETY: ranges own disjoint position ranges and entry ranges.
+                let (col, val, inv) =
+                    unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wd.slice(p0..p1)) };
+                let lo = starts[b];
+                marker.clear();
+                marker.resize(starts[b + 1] - lo, 0.0);
+                factorise_rows(
+                    a,
+                    order,
+                    position,
+                    shape,
+                    l_ptr,
+                    p0..p1,
+                    e0,
+                    p0,
+                    lo,
+                    col,
+                    val,
+                    inv,
+                    marker,
+                )
+            })
             .enumerate()
             .filter_map(|(b, r)| r.err().map(|e| (b, e)))
+            // The first failing range (deterministic: by range index); a
+            // reduction, so the happy path allocates nothing.
             .min_by_key(|(b, _)| *b)
-        {
+            .map(|(_, e)| e);
+        if let Some(e) = failure {
             return Err(e);
         }
+        // The separator, alone: its rows reach every range.
+        let marker = &mut sep_marker[0];
+        marker.resize(n, 0.0);
+        factorise_rows(
+            a,
+            order,
+            position,
+            shape,
+            l_ptr,
+            first[nb]..n,
+            0,
+            0,
+            0,
+            &mut self.l_col,
+            &mut self.l_val,
+            &mut self.inv_diag,
+            marker,
+        )?;
         self.transpose();
         Ok(())
     }
 
-    /// Lᵀ by rows, block by block in parallel (a block's columns stay inside it).
+    /// The elimination order of the last factorisation (original rows; the
+    /// separator last).
+    pub fn elimination_order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Rows in the separator (for profiling).
+    pub fn separator_len(&self) -> usize {
+        self.n - self.first.last().copied().unwrap_or(0)
+    }
+
+    /// Ranges of equal non-zeros, the separator and the elimination order.
+    fn cut(&mut self, a: &CsrMatrix, nb: usize) {
+        let n = a.n;
+        let nnz = a.nnz() as u64;
+        self.starts.clear();
+        self.starts.push(0);
+        for k in 1..nb {
+            let target = k as u64 * nnz / nb as u64;
+            let s = a.row_ptr[..n].partition_point(|&e| (e as u64) < target);
+            let last = *self.starts.last().unwrap();
+            self.starts.push(s.max(last));
+        }
+        self.starts.push(n);
+        self.shape.resize(n, RowShape::Clear);
+        let starts = &self.starts;
+        let ws = DisjointWriter::new(&mut self.shape);
+        (0..nb).into_par_iter().for_each(|b| {
+            let (lo, hi) = (starts[b], starts[b + 1]);
+            // SAFETY: ranges are disjoint.
+            let shape = unsafe { ws.slice(lo..hi) };
+            // Sorted rows: a row's first column is its smallest.
+            let first_col = |i: usize| a.row(i).0.first().map_or(i, |&j| j as usize);
+            let mut last_sep = None;
+            for i in lo..hi {
+                let sep = b > 0 && first_col(i) < lo;
+                shape[i - lo] = if sep {
+                    last_sep = Some(i);
+                    RowShape::Separator
+                } else {
+                    RowShape::Clear
+                };
+            }
+            // A range row reaches separator rows of its range only if its
+            // first column is at or before the last of them.
+            if let Some(last) = last_sep {
+                for i in lo..hi {
+                    if shape[i - lo] == RowShape::Clear && first_col(i) <= last {
+                        shape[i - lo] = RowShape::NearSeparator;
+                    }
+                }
+            }
+        });
+        self.order.clear();
+        self.first.clear();
+        let sep = |i: &usize| self.shape[*i] == RowShape::Separator;
+        for b in 0..nb {
+            self.first.push(self.order.len());
+            self.order.extend(
+                (starts[b]..starts[b + 1])
+                    .filter(|i| !sep(i))
+                    .map(|i| i as u32),
+            );
+        }
+        self.first.push(self.order.len());
+        self.order.extend((0..n).filter(sep).map(|i| i as u32));
+        self.position.resize(n, 0);
+        for (p, &i) in self.order.iter().enumerate() {
+            self.position[i as usize] = p as u32;
+        }
+    }
+
+    /// Lᵀ by positions: each range's own entries in parallel, then the
+    /// separator rows' entries (which reach every range) in order, so every
+    /// row of Lᵀ lists its columns in elimination order.
     fn transpose(&mut self) {
         let n = self.n;
+        let nb = self.starts.len() - 1;
         let nnz = self.l_col.len();
         self.u_ptr.clear();
         self.u_ptr.resize(n + 1, 0);
-        // Column counts block by block in parallel (a block's columns stay
-        // inside it), then one prefix.
+        let (first, l_ptr, l_col, position) =
+            (&self.first, &self.l_ptr, &self.l_col, &self.position);
         {
-            let (starts, l_ptr, l_col) = (&self.starts, &self.l_ptr, &self.l_col);
             let wu = DisjointWriter::new(&mut self.u_ptr);
-            (0..starts.len() - 1).into_par_iter().for_each(|b| {
-                let (lo, hi) = (starts[b], starts[b + 1]);
-                // SAFETY: block b counts into u_ptr[lo + 1..hi + 1] only.
-                let counts = unsafe { wu.slice(lo + 1..hi + 1) };
-                for &j in &l_col[l_ptr[lo] as usize..l_ptr[hi] as usize] {
-                    counts[j as usize - lo] += 1;
+            (0..nb).into_par_iter().for_each(|b| {
+                let (p0, p1) = (first[b], first[b + 1]);
+                // SAFETY: range b's columns are its own positions, so it
+                // counts into u_ptr[p0 + 1..p1 + 1] only.
+                let counts = unsafe { wu.slice(p0 + 1..p1 + 1) };
+                for &j in &l_col[l_ptr[p0] as usize..l_ptr[p1] as usize] {
+                    counts[position[j as usize] as usize - p0] += 1;
                 }
             });
         }
-        for i in 0..n {
-            self.u_ptr[i + 1] += self.u_ptr[i];
+        for &j in &l_col[l_ptr[first[nb]] as usize..] {
+            self.u_ptr[position[j as usize] as usize + 1] += 1;
+        }
+        for p in 0..n {
+            self.u_ptr[p + 1] += self.u_ptr[p];
         }
         self.u_col.resize(nnz, 0);
         self.u_val.resize(nnz, 0.0);
         self.u_fill.clear();
         self.u_fill.extend_from_slice(&self.u_ptr[..n]);
-        let nb = self.starts.len() - 1;
-        let (starts, l_ptr, l_col, l_val, u_ptr) = (
-            &self.starts,
-            &self.l_ptr,
-            &self.l_col,
-            &self.l_val,
-            &self.u_ptr,
-        );
-        let (wc, wv, wf) = (
-            DisjointWriter::new(&mut self.u_col),
-            DisjointWriter::new(&mut self.u_val),
-            DisjointWriter::new(&mut self.u_fill),
-        );
-        (0..nb).into_par_iter().for_each(|b| {
-            let (lo, hi) = (starts[b], starts[b + 1]);
-            let (e0, e1) = (u_ptr[lo] as usize, u_ptr[hi] as usize);
-            // SAFETY: block b's transposed entries live in u_ptr[lo]..u_ptr[hi]
-            // and its fill cursors in u_fill[lo..hi]; blocks are disjoint.
-            let (uc, uv, fill) = unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wf.slice(lo..hi)) };
-            for i in lo..hi {
-                for k in l_ptr[i] as usize..l_ptr[i + 1] as usize {
-                    let j = l_col[k] as usize;
-                    let slot = fill[j - lo] as usize - e0;
-                    uc[slot] = i as u32;
-                    uv[slot] = l_val[k];
-                    fill[j - lo] += 1;
-                }
+        let (order, l_val, u_ptr) = (&self.order, &self.l_val, &self.u_ptr);
+        let scatter = |q: usize, uc: &mut [u32], uv: &mut [f32], fill: &mut [u32], p0, e0| {
+            for k in l_ptr[q] as usize..l_ptr[q + 1] as usize {
+                let p = position[l_col[k] as usize] as usize - p0;
+                let slot = fill[p] as usize - e0;
+                uc[slot] = order[q];
+                uv[slot] = l_val[k];
+                fill[p] += 1;
             }
-        });
+        };
+        {
+            let (wc, wv, wf) = (
+                DisjointWriter::new(&mut self.u_col),
+                DisjointWriter::new(&mut self.u_val),
+                DisjointWriter::new(&mut self.u_fill),
+            );
+            (0..nb).into_par_iter().for_each(|b| {
+                let (p0, p1) = (first[b], first[b + 1]);
+                let (e0, e1) = (u_ptr[p0] as usize, u_ptr[p1] as usize);
+                // SAFETY: range b's transposed entries live in u_ptr[p0]..u_ptr[p1]
+                // and its fill cursors in u_fill[p0..p1]; ranges are disjoint.
+                let (uc, uv, fill) =
+                    unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wf.slice(p0..p1)) };
+                for q in p0..p1 {
+                    scatter(q, uc, uv, fill, p0, e0);
+                }
+            });
+        }
+        for q in first[nb]..n {
+            scatter(q, &mut self.u_col, &mut self.u_val, &mut self.u_fill, 0, 0);
+        }
     }
 
-    /// z = (L Lᵀ)⁻¹ r, block by block (blocks in parallel).
+    /// z = (L Lᵀ)⁻¹ r: the ranges in parallel and the separator alone,
+    /// forward then backward.
     pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let n = self.n;
+        assert!(r.len() >= n && z.len() >= n);
+        let z = SharedSlice(z.as_mut_ptr());
         let nb = self.starts.len() - 1;
-        assert!(r.len() >= self.n && z.len() >= self.n);
-        let wz = DisjointWriter::new(z);
-        (0..nb).into_par_iter().for_each(|b| {
-            let (lo, hi) = (self.starts[b], self.starts[b + 1]);
-            // SAFETY: blocks are disjoint ranges of z.
-            let z = unsafe { wz.slice(lo..hi) };
-            let (lp, lc, lv) = (&self.l_ptr, &self.l_col, &self.l_val);
-            let (up, uc, uv) = (&self.u_ptr, &self.u_col, &self.u_val);
-            let inv = &self.inv_diag;
-            // SAFETY: l_ptr/u_ptr have n + 1 entries bounding l_col/l_val and
-            // u_col/u_val; every column index of a block's rows lies in
-            // [lo, hi) (the factor keeps in-block entries only), so
-            // col - lo < z.len(); i < n bounds r and inv.
-            unsafe {
-                for i in lo..hi {
-                    let mut s = *r.get_unchecked(i);
-                    for k in *lp.get_unchecked(i) as usize..*lp.get_unchecked(i + 1) as usize {
-                        s -= *lv.get_unchecked(k) as f64
-                            * *z.get_unchecked(*lc.get_unchecked(k) as usize - lo);
-                    }
-                    *z.get_unchecked_mut(i - lo) = s * *inv.get_unchecked(i);
-                }
-                for i in (lo..hi).rev() {
-                    let mut s = *z.get_unchecked(i - lo);
-                    for k in *up.get_unchecked(i) as usize..*up.get_unchecked(i + 1) as usize {
-                        s -= *uv.get_unchecked(k) as f64
-                            * *z.get_unchecked(*uc.get_unchecked(k) as usize - lo);
-                    }
-                    *z.get_unchecked_mut(i - lo) = s * *inv.get_unchecked(i);
+        // SAFETY (all four): z has n entries; see `sweep`.
+        (0..nb)
+            .into_par_iter()
+            .for_each(|b| unsafe { self.forward(b, r, z) });
+        unsafe { self.separator_sweeps(r, z) };
+        (0..nb)
+            .into_par_iter()
+            .for_each(|b| unsafe { self.backward(b, z) });
+    }
+
+    /// Forward sweep over range b's own rows, reading r by original rows.
+    /// # Safety
+    /// As `sweep`.
+    #[inline]
+    unsafe fn forward(&self, b: usize, r: &[f64], z: SharedSlice) {
+        for p in self.first[b]..self.first[b + 1] {
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, Lower);
+        }
+    }
+
+    /// Backward sweep over range b's own rows.
+    /// # Safety
+    /// As `sweep`.
+    #[inline]
+    unsafe fn backward(&self, b: usize, z: SharedSlice) {
+        for p in (self.first[b]..self.first[b + 1]).rev() {
+            self.sweep(p, *z.0.add(self.order[p] as usize), z, Upper);
+        }
+    }
+
+    /// The separator's forward then backward sweep (alone, between the
+    /// ranges' forward and backward sweeps).
+    /// # Safety
+    /// As `sweep`.
+    unsafe fn separator_sweeps(&self, r: &[f64], z: SharedSlice) {
+        let s = self.first[self.starts.len() - 1]..self.n;
+        for p in s.clone() {
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, Lower);
+        }
+        for p in s.rev() {
+            self.sweep(p, *z.0.add(self.order[p] as usize), z, Upper);
+        }
+    }
+
+    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of L (`Lower`) or Lᵀ (`Upper`).
+    ///
+    /// # Safety
+    /// `z` has at least n entries. While ranges run in parallel, position p
+    /// belongs to one of them, and row p reaches (besides itself) only rows
+    /// of its own range (already swept in this direction by the same
+    /// thread) and separator rows (not written in this phase): nothing
+    /// another thread writes.
+    #[inline(always)]
+    unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice, part: impl Part) {
+        let (ptr, col, val) = part.arrays(self);
+        let mut s = s;
+        for k in *ptr.get_unchecked(p) as usize..*ptr.get_unchecked(p + 1) as usize {
+            s -= *val.get_unchecked(k) as f64 * *z.0.add(*col.get_unchecked(k) as usize);
+        }
+        *z.0.add(*self.order.get_unchecked(p) as usize) = s * *self.inv_diag.get_unchecked(p);
+    }
+}
+
+/// Which triangle a sweep reads.
+trait Part: Copy {
+    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]);
+}
+#[derive(Clone, Copy)]
+struct Lower;
+#[derive(Clone, Copy)]
+struct Upper;
+impl Part for Lower {
+    #[inline(always)]
+    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]) {
+        (&ic.l_ptr, &ic.l_col, &ic.l_val)
+    }
+}
+impl Part for Upper {
+    #[inline(always)]
+    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]) {
+        (&ic.u_ptr, &ic.u_col, &ic.u_val)
+    }
+}
+
+/// A raw view of the solution vector shared by the sweeps of several
+/// threads (see `Ic0::sweep` for why their accesses never conflict).
+#[derive(Clone, Copy)]
+struct SharedSlice(*mut f64);
+unsafe impl Send for SharedSlice {}
+unsafe impl Sync for SharedSlice {}
+
+/// IC(0) rows at positions `rows`, up-looking: L_ij = (a_ij − Σ_{m≺j} L_im
+/// L_jm) / L_jj with j in elimination order, so every L_im with m ≺ j is
+/// final when row j's entries are visited. `col`, `val` hold L's entries
+/// from entry `e0` on and `inv` the pivots from position `q0` on; `marker`
+/// is a zeroed dense row over original rows `lo..` (the reached ones).
+#[allow(clippy::too_many_arguments)]
+fn factorise_rows(
+    a: &CsrMatrix,
+    order: &[u32],
+    position: &[u32],
+    shape: &[RowShape],
+    l_ptr: &[u32],
+    rows: std::ops::Range<usize>,
+    e0: usize,
+    q0: usize,
+    lo: usize,
+    col: &mut [u32],
+    val: &mut [f32],
+    inv: &mut [f64],
+    marker: &mut [f64],
+) -> Result<(), SolveError> {
+    for p in rows {
+        let i = order[p] as usize;
+        let (c, v) = a.row(i);
+        let rs = l_ptr[p] as usize - e0;
+        let mut len = 0;
+        let aii = c.binary_search(&(i as u32)).map_or(0.0, |k| v[k]);
+        for_lower(c, i, shape, |k| {
+            let j = c[k];
+            let pj = position[j as usize] as usize;
+            let (ja, jb) = (l_ptr[pj] as usize - e0, l_ptr[pj + 1] as usize - e0);
+            let mut s = 0.0f64;
+            for e in ja..jb {
+                // SAFETY: row pj precedes row p in the same part (range or
+                // separator), so its entries lie in col/val, and its columns
+                // are rows this part reaches, inside `marker`.
+                unsafe {
+                    s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
+                        * *val.get_unchecked(e) as f64;
                 }
             }
+            let l = ((v[k] - s) * inv[pj - q0]) as f32;
+            col[rs + len] = j;
+            val[rs + len] = l;
+            marker[j as usize - lo] = l as f64;
+            len += 1;
         });
+        debug_assert_eq!(rs + len, l_ptr[p + 1] as usize - e0);
+        let mut sq = 0.0f64;
+        for t in rs..rs + len {
+            marker[col[t] as usize - lo] = 0.0;
+            sq += val[t] as f64 * val[t] as f64;
+        }
+        let d = aii - sq;
+        if !(d > 0.0) {
+            return Err(SolveError::NotPositiveDefinite {
+                solver: "iccg",
+                row: i,
+                pivot: d,
+            });
+        }
+        inv[p - q0] = 1.0 / d.sqrt();
     }
+    Ok(())
 }
 
 /// CG preconditioned with IC(0) (Meijerink & van der Vorst 1977): the usual

@@ -282,3 +282,168 @@ fn iccg_is_bit_identical_across_thread_counts() {
     let (x1, x2) = (solve(1), solve(2));
     assert!(x1.iter().zip(&x2).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
+
+/// An MPS-like Laplacian on an `mx` × `my` grid, ordered column by column
+/// (as the cell-sorted particles are): neighbours within 2.1 spacings with
+/// weight 2.1/r − 1, A = diag(Σw + shift) − W. An M-matrix whose stencil (12
+/// neighbours) is wider than one grid column, so a cut needs a separator
+/// several rows deep.
+fn mps_like(mx: usize, my: usize, shift: f64) -> CsrMatrix {
+    let re = 2.1f64;
+    let mut t = Vec::new();
+    for ix in 0..mx {
+        for iy in 0..my {
+            let i = ix * my + iy;
+            let mut diag = shift;
+            for dx in -2i64..=2 {
+                for dy in -2i64..=2 {
+                    let (jx, jy) = (ix as i64 + dx, iy as i64 + dy);
+                    let r = ((dx * dx + dy * dy) as f64).sqrt();
+                    if (dx, dy) == (0, 0) || r > re {
+                        continue;
+                    }
+                    let w = re / r - 1.0;
+                    diag += w;
+                    if jx >= 0 && jy >= 0 && (jx as usize) < mx && (jy as usize) < my {
+                        t.push((i, jx as usize * my + jy as usize, -w));
+                    }
+                }
+            }
+            t.push((i, i, diag));
+        }
+    }
+    CsrMatrix::from_triplets(mx * my, &t)
+}
+
+/// Dense IC(0) of P A Pᵀ (P from `order`) on the pattern of its lower
+/// triangle, solved for r: the textbook algorithm, to check the sparse
+/// factor's reordering, separator and transpose against.
+fn dense_ic0_apply(a: &CsrMatrix, order: &[u32], r: &[f64]) -> Vec<f64> {
+    let n = a.n;
+    let mut pos = vec![0; n];
+    for (p, &i) in order.iter().enumerate() {
+        pos[i as usize] = p;
+    }
+    let mut m = vec![vec![0.0f64; n]; n];
+    for i in 0..n {
+        let (c, v) = a.row(i);
+        for k in 0..c.len() {
+            m[pos[i]][pos[c[k] as usize]] = v[k];
+        }
+    }
+    let pattern: Vec<Vec<bool>> = m
+        .iter()
+        .map(|row| row.iter().map(|&x| x != 0.0).collect())
+        .collect();
+    let mut l = vec![vec![0.0f64; n]; n];
+    for i in 0..n {
+        for j in 0..i {
+            if pattern[i][j] {
+                let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
+                l[i][j] = (m[i][j] - s) / l[j][j];
+            }
+        }
+        let s: f64 = (0..i).map(|k| l[i][k] * l[i][k]).sum();
+        l[i][i] = (m[i][i] - s).sqrt();
+    }
+    let mut y = vec![0.0; n];
+    for p in 0..n {
+        let s: f64 = (0..p).map(|k| l[p][k] * y[k]).sum();
+        y[p] = (r[order[p] as usize] - s) / l[p][p];
+    }
+    for p in (0..n).rev() {
+        let s: f64 = (p + 1..n).map(|k| l[k][p] * y[k]).sum();
+        y[p] = (y[p] - s) / l[p][p];
+    }
+    let mut z = vec![0.0; n];
+    for p in 0..n {
+        z[order[p] as usize] = y[p];
+    }
+    z
+}
+
+/// Guards the cut IC(0): with 1 to 4 ranges it is the complete IC(0) of the
+/// reordered matrix (the dense textbook factor on the same order; f32
+/// off-diagonals allow 1e-5), every range row is coupled only to its own
+/// range and the separator, and the separator is eliminated last.
+#[test]
+fn cut_ic0_is_the_complete_ic0_of_its_order() {
+    let a = mps_like(14, 9, 0.05);
+    let r: Vec<f64> = (0..a.n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+    for blocks in 1..=4 {
+        let mut ic = Ic0::default();
+        ic.factorise(&a, blocks).unwrap();
+        let order = ic.elimination_order().to_vec();
+        let sep = ic.separator_len();
+        if blocks == 1 {
+            assert_eq!(sep, 0);
+            assert!(order.iter().enumerate().all(|(p, &i)| p == i as usize));
+        } else {
+            // A cut through a 9-row column with a 2-column-wide stencil.
+            assert!(
+                sep >= 9 * (blocks - 1) && sep < a.n / 2,
+                "{blocks} ranges: separator {sep}"
+            );
+        }
+        // Decoupling: two rows outside the separator are neighbours only
+        // inside one range (ranges are runs of the elimination order).
+        let mut range_of = vec![usize::MAX; a.n];
+        let body = a.n - sep;
+        let mut range = 0;
+        for p in 0..body {
+            let i = order[p] as usize;
+            if p > 0 && i < order[p - 1] as usize {
+                range += 1;
+            }
+            range_of[i] = range;
+        }
+        for i in 0..a.n {
+            for &j in a.row(i).0 {
+                let (ri, rj) = (range_of[i], range_of[j as usize]);
+                assert!(ri == usize::MAX || rj == usize::MAX || ri == rj);
+            }
+        }
+        let mut z = vec![0.0; a.n];
+        ic.apply(&r, &mut z);
+        let want = dense_ic0_apply(&a, &order, &r);
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..a.n {
+            assert!(
+                (z[i] - want[i]).abs() <= 1e-5 * scale,
+                "{blocks} ranges, row {i}: {} vs {}",
+                z[i],
+                want[i]
+            );
+        }
+    }
+}
+
+/// Guards the point of the separator: cutting into ranges drops nothing, so
+/// the iterations stay within a few of the one-range IC(0) on the
+/// MPS-like matrix (block-Jacobi IC(0) needed 17 % more on the hydraulic
+/// jump).
+#[test]
+fn cut_ic0_needs_about_the_iterations_of_one_range() {
+    let a = mps_like(120, 40, 1e-3);
+    let b: Vec<f64> = (0..a.n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+    let iterations = |blocks| {
+        let mut x = vec![0.0; a.n];
+        Iccg::new(IccgParams {
+            rel_tol: 1e-8,
+            max_iter: 5000,
+            blocks,
+        })
+        .solve(&a, &b, &mut x)
+        .unwrap()
+        .iterations
+    };
+    let one = iterations(1);
+    for blocks in [2, 4] {
+        let it = iterations(blocks);
+        eprintln!("{blocks} ranges: {it} iterations, 1 range: {one}");
+        assert!(
+            it <= one + 2,
+            "{blocks} ranges: {it} iterations, 1 range: {one}"
+        );
+    }
+}
