@@ -212,3 +212,20 @@ fn lattice_typo_names_the_geometry_table_and_the_valid_lattices() {
     assert!(e.contains("in [geometry]"), "{e}");
     assert!(e.contains("`square` or `hexagonal`"), "{e}");
 }
+
+/// Guards the reports' gradient column: each form's name is the one a
+/// variant file writes.
+#[test]
+fn gradient_form_names_match_the_variant_file_spelling() {
+    use crate::config::variant::GradientForm;
+    for form in [
+        GradientForm::Minimum,
+        GradientForm::Symmetric,
+        GradientForm::Difference,
+    ] {
+        assert_eq!(
+            serde_json::to_string(&form).unwrap(),
+            format!("\"{}\"", form.name())
+        );
+    }
+}

@@ -238,6 +238,17 @@ pub enum GradientForm {
     Difference,
 }
 
+impl GradientForm {
+    /// Name as written in variant files.
+    pub fn name(self) -> &'static str {
+        match self {
+            GradientForm::Minimum => "minimum",
+            GradientForm::Symmetric => "symmetric",
+            GradientForm::Difference => "difference",
+        }
+    }
+}
+
 /// The pressure Poisson equation and its solver.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

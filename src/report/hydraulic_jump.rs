@@ -246,7 +246,6 @@ pub fn render(runs_dir: &Path, out: &Path) -> Result<Summary, String> {
         let fs = serde_json::to_string(&vc.free_surface).unwrap_or_default();
         let visc = serde_json::to_string(&vc.viscosity).unwrap_or_default();
         let solver = serde_json::to_string(&vc.pressure.solver).unwrap_or_default();
-        let gradient = serde_json::to_string(&vc.pressure.gradient).unwrap_or_default();
         let _ = writeln!(
             md,
             "| {} | {} | `{}` | `{}` | `{}` | {} | {} | {:e} | {}, {}, {} |",
@@ -255,7 +254,7 @@ pub fn render(runs_dir: &Path, out: &Path) -> Result<Summary, String> {
             fs,
             visc,
             solver,
-            gradient.trim_matches('"'),
+            vc.pressure.gradient.name(),
             vc.pressure.relaxation,
             vc.pressure.compressibility,
             vc.radii.number_density,

@@ -323,7 +323,7 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
          stays below 1e-3 √(gH) until the pressure is large enough, then this shear mode grows where the pressure is \
          highest (the bottom row sliding over the floor in a tank periodic in x, the columns beside a side wall in \
          the closed tank; scratch runs, not in this report). So on the square lattice even `fast_symmetric`'s \
-         fastest particles move at 0.17–0.30 √(gH), settling transient never damped in an inviscid tank. Started on \
+         fastest particles reach 0.2–0.25 √(gH) (table above), settling transient never damped in an inviscid tank. Started on \
          the hexagonal lattice, where each row already sits in the hollows of the next, `fast_symmetric` keeps the \
          tank still: RMS speed about 1e-3 √(gH), σ below 0.1 %, and the largest speed within the 1e-2 target at \
          l0 = 0.05 and 0.025 (23 and 46 rows; at l0 = 0.0333, 35 rows, one surface particle reaches 1.5e-2 near the \
