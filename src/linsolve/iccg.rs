@@ -149,6 +149,7 @@ impl Ic0 {
         self.n = n;
         let nb = blocks.clamp(1, n.max(1));
         self.cut(a, nb);
+        let separator = self.separator();
         let (order, position, shape) = (&self.order, &self.position, &self.shape);
         // Row lengths of L by positions.
         self.l_ptr.resize(n + 1, 0);
@@ -225,7 +226,7 @@ impl Ic0 {
             position,
             shape,
             l_ptr,
-            first[nb]..n,
+            separator,
             0,
             0,
             0,
@@ -246,7 +247,12 @@ impl Ic0 {
 
     /// Rows in the separator (for profiling).
     pub fn separator_len(&self) -> usize {
-        self.n - self.first.last().copied().unwrap_or(0)
+        self.separator().len()
+    }
+
+    /// Positions of the separator: after every range's.
+    fn separator(&self) -> std::ops::Range<usize> {
+        self.first.last().copied().unwrap_or(0)..self.n
     }
 
     /// Ranges of equal non-zeros, the separator and the elimination order.
@@ -317,6 +323,7 @@ impl Ic0 {
         let n = self.n;
         let nb = self.starts.len() - 1;
         let nnz = self.l_col.len();
+        let separator = self.separator();
         self.u_ptr.clear();
         self.u_ptr.resize(n + 1, 0);
         let (first, l_ptr, l_col, position) =
@@ -333,7 +340,7 @@ impl Ic0 {
                 }
             });
         }
-        for &j in &l_col[l_ptr[first[nb]] as usize..] {
+        for &j in &l_col[l_ptr[separator.start] as usize..] {
             self.u_ptr[position[j as usize] as usize + 1] += 1;
         }
         for p in 0..n {
@@ -371,7 +378,7 @@ impl Ic0 {
                 }
             });
         }
-        for q in first[nb]..n {
+        for q in separator {
             scatter(q, &mut self.u_col, &mut self.u_val, &mut self.u_fill, 0, 0);
         }
     }
@@ -399,7 +406,7 @@ impl Ic0 {
     #[inline]
     unsafe fn forward(&self, b: usize, r: &[f64], z: SharedSlice) {
         for p in self.first[b]..self.first[b + 1] {
-            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, Lower);
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, self.lower());
         }
     }
 
@@ -409,7 +416,7 @@ impl Ic0 {
     #[inline]
     unsafe fn backward(&self, b: usize, z: SharedSlice) {
         for p in (self.first[b]..self.first[b + 1]).rev() {
-            self.sweep(p, *z.0.add(self.order[p] as usize), z, Upper);
+            self.sweep(p, *z.0.add(self.order[p] as usize), z, self.upper());
         }
     }
 
@@ -418,16 +425,28 @@ impl Ic0 {
     /// # Safety
     /// As `sweep`.
     unsafe fn separator_sweeps(&self, r: &[f64], z: SharedSlice) {
-        let s = self.first[self.starts.len() - 1]..self.n;
+        let s = self.separator();
         for p in s.clone() {
-            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, Lower);
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, self.lower());
         }
         for p in s.rev() {
-            self.sweep(p, *z.0.add(self.order[p] as usize), z, Upper);
+            self.sweep(p, *z.0.add(self.order[p] as usize), z, self.upper());
         }
     }
 
-    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of L (`Lower`) or Lᵀ (`Upper`).
+    /// L by rows: (row pointers, columns, values).
+    #[inline(always)]
+    fn lower(&self) -> Triangle<'_> {
+        (&self.l_ptr, &self.l_col, &self.l_val)
+    }
+
+    /// Lᵀ by rows.
+    #[inline(always)]
+    fn upper(&self) -> Triangle<'_> {
+        (&self.u_ptr, &self.u_col, &self.u_val)
+    }
+
+    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of `tri` (L or Lᵀ).
     ///
     /// # Safety
     /// `z` has at least n entries. While ranges run in parallel, position p
@@ -436,8 +455,8 @@ impl Ic0 {
     /// thread) and separator rows (not written in this phase): nothing
     /// another thread writes.
     #[inline(always)]
-    unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice, part: impl Part) {
-        let (ptr, col, val) = part.arrays(self);
+    unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice, tri: Triangle) {
+        let (ptr, col, val) = tri;
         let mut s = s;
         for k in *ptr.get_unchecked(p) as usize..*ptr.get_unchecked(p + 1) as usize {
             s -= *val.get_unchecked(k) as f64 * *z.0.add(*col.get_unchecked(k) as usize);
@@ -446,26 +465,8 @@ impl Ic0 {
     }
 }
 
-/// Which triangle a sweep reads.
-trait Part: Copy {
-    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]);
-}
-#[derive(Clone, Copy)]
-struct Lower;
-#[derive(Clone, Copy)]
-struct Upper;
-impl Part for Lower {
-    #[inline(always)]
-    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]) {
-        (&ic.l_ptr, &ic.l_col, &ic.l_val)
-    }
-}
-impl Part for Upper {
-    #[inline(always)]
-    fn arrays(self, ic: &Ic0) -> (&[u32], &[u32], &[f32]) {
-        (&ic.u_ptr, &ic.u_col, &ic.u_val)
-    }
-}
+/// One triangle of the factor by rows: (row pointers, columns, values).
+type Triangle<'a> = (&'a [u32], &'a [u32], &'a [f32]);
 
 /// A raw view of the solution vector shared by the sweeps of several
 /// threads (see `Ic0::sweep` for why their accesses never conflict).
