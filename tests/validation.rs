@@ -192,6 +192,45 @@ fn dam_break_front_matches_martin_moyce_and_stays_behind_ritter() {
     }
 }
 
+// --------------------------------------------------------------------- bore
+
+/// A dam break onto a wet bed (h1/h0 = 0.3, l0 = h0/15, 2.5 s) against
+/// Stoker's (1957) exact shallow-water solution: the bore's depth hm and
+/// speed S within 5 %, the report's target (the issue asks 3 % at the
+/// finest spacing; at h0/15 the bore is only 9 particles deep and the depth
+/// is read to ±l0/2 = ±5.6 % of hm). A bore driven by the wrong gravity, a
+/// lost column or a solver that does not converge misses by far more:
+/// S ∝ √g, and hm is set by the column's head.
+#[test]
+fn bore_on_a_wet_bed_matches_stoker() {
+    let v = variant("fast", &[]);
+    let b = cases::bore(&v, 0.3, 1.0 / 15.0, &[]).unwrap();
+    let (m, e, x) = (&b.measured, b.errors, b.exact);
+    println!(
+        "bore: hm {:.4} (exact {:.4}, {:+.1} %), S {:.4} ({:.4}, {:+.1} %), um {:.4} ({:.4}, {:+.1} %), {} samples",
+        m.depth,
+        x.0,
+        100.0 * e.0,
+        m.speed,
+        x.1,
+        100.0 * e.1,
+        m.velocity,
+        x.2,
+        100.0 * e.2,
+        m.samples
+    );
+    // The front breaks onto the still water, so a few pairs meet closely at
+    // the impact: at most 1 % of the fluid.
+    assert_stable("bore", &b.run, b.run.fluid_start / 100);
+    assert!(
+        m.samples >= 20,
+        "too few samples in the window: {}",
+        m.samples
+    );
+    assert!(e.0.abs() <= 0.05, "bore depth off Stoker by {:+.3}", e.0);
+    assert!(e.1.abs() <= 0.05, "bore speed off Stoker by {:+.3}", e.1);
+}
+
 // --------------------------------------------------------------------- drop
 
 /// Guards against gravity-free drifts: a square drop in free fall keeps its

@@ -7,11 +7,13 @@ mod blocks;
 pub mod hydraulic_jump;
 mod perturb;
 mod rasterise;
+pub mod wet_dam_break;
 
 pub use blocks::{BlocksGeometry, FluidBlock, Rect, WallBlock};
 pub use hydraulic_jump::{HydraulicJumpGeometry, JumpLayout};
 pub use perturb::PerturbationConfig;
 pub use rasterise::rasterise;
+pub use wet_dam_break::WetDamBreakGeometry;
 
 use crate::choice::Invalid;
 use crate::kernel::Lattice;
@@ -51,6 +53,7 @@ crate::axis! {
     pub enum GeometryConfig: tagged "how the particles are laid out" {
         Blocks(BlocksGeometry),
         HydraulicJump(HydraulicJumpGeometry),
+        WetDamBreak(WetDamBreakGeometry),
     }
     view GeometryKind
 }

@@ -67,9 +67,84 @@ pub fn ritter_front(t_star: Real) -> Real {
     1.0 + 2.0 * t_star
 }
 
+/// Stoker's (1957) dam break onto a wet bed, exact in shallow water: a
+/// column h0 deep released onto still water h1 = ratio·h0. Returns the
+/// depth hm of the intermediate state behind the bore, the bore speed S
+/// and the flow speed um there, over h0 and √(g h0).
+///
+/// The rarefaction carries the Riemann invariant u + 2c from the column, so
+/// um = 2(c0 − cm) with c = √(g h); the bore moving into still water obeys
+/// mass, S (hm − h1) = hm um, and momentum, S² = g hm (hm + h1) / (2 h1).
+/// Eliminating S and um leaves one equation in hm ∈ (h1, h0), solved by
+/// bisection.
+pub fn stoker(ratio: Real) -> (Real, Real, Real) {
+    // In units of h0 and √(g h0): c0 = 1, cm = √hm.
+    let h1 = ratio;
+    let speed = |hm: Real| (hm * (hm + h1) / (2.0 * h1)).sqrt();
+    let f = |hm: Real| speed(hm) * (1.0 - h1 / hm) - 2.0 * (1.0 - hm.sqrt());
+    let (mut lo, mut hi) = (h1 * (1.0 + 1e-12), 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let hm = 0.5 * (lo + hi);
+    (hm, speed(hm), 2.0 * (1.0 - hm.sqrt()))
+}
+
+/// Stoker's depth profile h/h0 at ξ = x / (t √(g h0)) (gate at x = 0):
+/// the undisturbed column for ξ ≤ −1, the centred rarefaction
+/// h/h0 = (2 − ξ)²/9 up to ξ = um − cm, the state hm behind the bore, and
+/// the still water h1 ahead of the bore at ξ = S.
+pub fn stoker_depth(ratio: Real, xi: Real) -> Real {
+    let (hm, s, um) = stoker(ratio);
+    if xi <= -1.0 {
+        1.0
+    } else if xi <= um - hm.sqrt() {
+        (2.0 - xi).powi(2) / 9.0
+    } else if xi <= s {
+        hm
+    } else {
+        ratio
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Guards Stoker's solution against the values tabulated in the reference
+    /// README (three decimals): h1/h0 = 0.1, 0.2, 0.3, 0.5.
+    #[test]
+    fn stoker_matches_the_tabulated_bores() {
+        for (ratio, hm, s, um) in [
+            (0.1, 0.396, 0.991, 0.741),
+            (0.2, 0.508, 0.948, 0.575),
+            (0.3, 0.591, 0.937, 0.462),
+            (0.5, 0.727, 0.944, 0.295),
+        ] {
+            let (h, v, u) = stoker(ratio);
+            assert!((h - hm).abs() < 6e-4, "{ratio}: hm {h} vs {hm}");
+            assert!((v - s).abs() < 6e-4, "{ratio}: S {v} vs {s}");
+            assert!((u - um).abs() < 6e-4, "{ratio}: um {u} vs {um}");
+        }
+    }
+
+    /// The profile joins its pieces continuously where it should: the
+    /// rarefaction meets the column at ξ = −1 and the state hm at its tail.
+    #[test]
+    fn stoker_profile_is_continuous_across_the_rarefaction() {
+        for ratio in [0.1, 0.3] {
+            let (hm, s, um) = stoker(ratio);
+            let tail = um - hm.sqrt();
+            assert!((stoker_depth(ratio, -1.0 + 1e-9) - 1.0).abs() < 1e-6);
+            assert!((stoker_depth(ratio, tail - 1e-9) - hm).abs() < 1e-6);
+            assert!((stoker_depth(ratio, s + 1e-9) - ratio).abs() < 1e-12);
+        }
+    }
 
     /// Guards the series: at t = 0 both vanish in the interior (the fluid
     /// starts at rest), for t → ∞ they reach the steady profiles, and the

@@ -4,6 +4,7 @@
 //! sections together.
 
 pub mod analytic;
+pub mod bore;
 pub mod case;
 mod convergence;
 pub mod dam_break;
@@ -14,6 +15,7 @@ pub mod report;
 mod section;
 pub mod viscous;
 
+pub use bore::{bore, Bore, BoreMeasure};
 pub use case::{build, fluid_inside_walls, stability_run, RunInfo};
 pub use dam_break::{curve_error, dam_break, CurveError, DamBreak};
 pub use hydrostatic::{hydrostatic, Hydrostatic};

@@ -3,7 +3,7 @@
 
 use super::section::Ctx;
 pub use super::section::Depth;
-use super::{convergence, dam_break, hard_cases, hydrostatic, viscous};
+use super::{bore, convergence, dam_break, hard_cases, hydrostatic, viscous};
 use crate::config::{self, VariantConfig};
 use crate::studies::StudyError;
 use std::fmt::Write as _;
@@ -63,6 +63,7 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
     viscous::section(&ctx, &mut md, log)?;
     convergence::section(&ctx, &mut md, log, &hydro, &dams)?;
     hard_cases::section(&ctx, &mut md, log)?;
+    bore::section(&ctx, &mut md, log)?;
     std::fs::write(out.join("README.md"), md).map_err(|e| StudyError::io(out, e))?;
     Ok(())
 }

@@ -23,7 +23,7 @@ fn channel(
 
 fn measure(pos: &[Vector], vel: &[Vector], kind: &[Kind]) -> (Profile, Jump) {
     let p = JumpParams::for_l0(L0, 1.0, 1.0);
-    let prof = depth_profile(pos, vel, kind, 0.0, 55.0, 0.0, L0, &p);
+    let prof = depth_profile(pos, vel, kind, 0.0, 55.0, 0.0, L0, &p.depth);
     let j = detect(&prof, &p, 55.0);
     (prof, j)
 }

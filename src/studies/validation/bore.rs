@@ -1,0 +1,426 @@
+//! Dam break onto a wet bed: the bore's depth, its speed and the flow
+//! behind it against Stoker's (1957) exact shallow-water solution.
+//!
+//! **Measurement.** Every `interval` the depth profile h(x) and the column
+//! velocity u(x) are read over the whole channel ([`crate::studies::depth`]).
+//! The front x_b(t) is the most downstream bin whose smoothed depth is at
+//! least h1 + ½(hm − h1), with hm Stoker's; the bore speed S is the
+//! least-squares slope of x_b over the measurement window. The state behind
+//! the bore lies between the rarefaction's tail, x = (um − cm) t, and the
+//! front; its depth and speed are the medians of h and u over the middle half
+//! of that interval, averaged over the window's samples.
+
+use super::analytic;
+use super::case::{build, run_case, scene_error, RunInfo};
+use super::section::{colour, pct, status, Ctx, Depth};
+use crate::config::scene::GeometryConfig;
+use crate::config::VariantConfig;
+use crate::math::{Real, STANDARD_GRAVITY};
+use crate::observe::{ObserveError, Observer};
+use crate::report::plot::{self, Line, Markers};
+use crate::sim::Simulation;
+use crate::studies::depth::{depth_profile, DepthParams};
+use crate::studies::StudyError;
+use plotters::style::RGBColor;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// One reading of the channel: smoothed depth and column velocity per bin.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BoreSample {
+    pub t: Real,
+    pub x: Vec<Real>,
+    pub h: Vec<Real>,
+    pub u: Vec<Real>,
+}
+
+/// The bore measured over a window of samples.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct BoreMeasure {
+    /// Bore speed S, m/s.
+    pub speed: Real,
+    /// Depth hm behind the bore, m.
+    pub depth: Real,
+    /// Flow speed um behind the bore, m/s.
+    pub velocity: Real,
+    /// Samples in the window.
+    pub samples: usize,
+    /// (t, x_b) of every sample.
+    pub front: Vec<(Real, Real)>,
+    /// (t, depth, flow speed) behind the bore at every sample with a front.
+    pub state: Vec<(Real, Real, Real)>,
+}
+
+fn median(v: &mut [Real]) -> Real {
+    if v.is_empty() {
+        return Real::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// Measure the bore of `samples` (depths in m, gate at x = 0) against the
+/// column depth `h0` and the still-water ratio, over t ∈ `window`.
+pub fn measure(samples: &[BoreSample], h0: Real, ratio: Real, window: (Real, Real)) -> BoreMeasure {
+    let (hm, _, um) = analytic::stoker(ratio);
+    let c0 = (STANDARD_GRAVITY * h0).sqrt();
+    let h1 = ratio * h0;
+    let threshold = h1 + 0.5 * (hm * h0 - h1);
+    let tail_speed = (um - hm.sqrt()) * c0;
+    let front: Vec<(Real, Real)> = samples
+        .iter()
+        .filter_map(|s| {
+            let k = (0..s.x.len()).rev().find(|&k| s.h[k] >= threshold)?;
+            Some((s.t, s.x[k]))
+        })
+        .collect();
+    let in_window = |t: Real| t >= window.0 - 1e-9 && t <= window.1 + 1e-9;
+    let fit: Vec<(Real, Real)> = front.iter().copied().filter(|p| in_window(p.0)).collect();
+    let n = fit.len() as Real;
+    let speed = if fit.len() >= 2 {
+        let (mt, mx) = (
+            fit.iter().map(|p| p.0).sum::<Real>() / n,
+            fit.iter().map(|p| p.1).sum::<Real>() / n,
+        );
+        let sxy: Real = fit.iter().map(|p| (p.0 - mt) * (p.1 - mx)).sum();
+        let sxx: Real = fit.iter().map(|p| (p.0 - mt).powi(2)).sum();
+        sxy / sxx
+    } else {
+        Real::NAN
+    };
+    let mut state = Vec::new();
+    for s in samples {
+        let Some(&(_, xb)) = front.iter().find(|p| p.0 == s.t) else {
+            continue;
+        };
+        let tail = tail_speed * s.t;
+        let (a, b) = (tail + 0.25 * (xb - tail), xb - 0.25 * (xb - tail));
+        let inside = |k: &usize| s.x[*k] >= a && s.x[*k] <= b;
+        let mut h: Vec<Real> = (0..s.x.len()).filter(inside).map(|k| s.h[k]).collect();
+        let mut u: Vec<Real> = (0..s.x.len())
+            .filter(inside)
+            .map(|k| s.u[k])
+            .filter(|u| u.is_finite())
+            .collect();
+        if !h.is_empty() && !u.is_empty() {
+            state.push((s.t, median(&mut h), median(&mut u)));
+        }
+    }
+    let used: Vec<&(Real, Real, Real)> = state.iter().filter(|p| in_window(p.0)).collect();
+    let depths: Vec<Real> = used.iter().map(|p| p.1).collect();
+    let speeds: Vec<Real> = used.iter().map(|p| p.2).collect();
+    let mean = |v: &[Real]| {
+        if v.is_empty() {
+            Real::NAN
+        } else {
+            v.iter().sum::<Real>() / v.len() as Real
+        }
+    };
+    BoreMeasure {
+        speed,
+        depth: mean(&depths),
+        velocity: mean(&speeds),
+        samples: depths.len(),
+        front,
+        state,
+    }
+}
+
+/// A bore run: its measurement and Stoker's values.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Bore {
+    pub run: RunInfo,
+    pub h0: Real,
+    pub ratio: Real,
+    /// Stoker's hm (m), S and um (m/s).
+    pub exact: (Real, Real, Real),
+    pub measured: BoreMeasure,
+    /// Relative errors of hm, S, um.
+    pub errors: (Real, Real, Real),
+    /// The profile at the last sample: (x, h, u) in m and m/s.
+    pub final_profile: Vec<(Real, Real, Real)>,
+    /// Time of the last sample, s.
+    pub end: Real,
+}
+
+struct BoreWatch {
+    x0: Real,
+    x1: Real,
+    l0: Real,
+    params: DepthParams,
+    samples: Vec<BoreSample>,
+}
+
+impl Observer for BoreWatch {
+    fn interval(&self) -> Option<f64> {
+        Some(0.05)
+    }
+    fn observe(&mut self, sim: &Simulation) -> Result<(), ObserveError> {
+        let p = &sim.particles;
+        let prof = depth_profile(
+            &p.pos,
+            &p.vel,
+            &p.kind,
+            self.x0,
+            self.x1,
+            0.0,
+            self.l0,
+            &self.params,
+        );
+        self.samples.push(BoreSample {
+            t: sim.time,
+            x: prof.x,
+            h: prof.h_smooth,
+            u: prof.u,
+        });
+        Ok(())
+    }
+}
+
+/// Run the `bore` scene with still water `ratio`·h0 deep at spacing `l0`,
+/// measuring over the second half of the run.
+pub fn bore(
+    variant: &VariantConfig,
+    ratio: Real,
+    l0: Real,
+    sets: &[String],
+) -> Result<Bore, StudyError> {
+    let mut all = vec![format!("l0={l0}"), format!("geometry.ratio={ratio}")];
+    all.extend(sets.iter().cloned());
+    let scene = build("bore", &all)?;
+    let GeometryConfig::WetDamBreak(g) = &scene.config.geometry else {
+        return Err(scene_error(
+            "bore",
+            "the bore needs kind = \"wet_dam_break\"",
+        ));
+    };
+    let (h0, end) = (g.h0, scene.config.end_time);
+    let mut w = BoreWatch {
+        x0: -g.column_length,
+        x1: g.channel_length,
+        l0,
+        params: DepthParams::for_l0(l0),
+        samples: Vec::new(),
+    };
+    let (_, run) = run_case(&scene, variant, &mut [&mut w], 0.05)?;
+    let measured = measure(&w.samples, h0, ratio, (0.5 * end, end));
+    let (hm, s, um) = analytic::stoker(ratio);
+    let c0 = (STANDARD_GRAVITY * h0).sqrt();
+    let exact = (hm * h0, s * c0, um * c0);
+    let rel = |a: Real, b: Real| (a - b) / b;
+    let (final_profile, last) = w
+        .samples
+        .last()
+        .map(|s| {
+            let p = (0..s.x.len()).map(|k| (s.x[k], s.h[k], s.u[k])).collect();
+            (p, s.t)
+        })
+        .unwrap_or_default();
+    Ok(Bore {
+        run,
+        h0,
+        ratio,
+        errors: (
+            rel(measured.depth, exact.0),
+            rel(measured.speed, exact.1),
+            rel(measured.velocity, exact.2),
+        ),
+        exact,
+        measured,
+        final_profile,
+        end: last,
+    })
+}
+
+/// The worst of the three relative errors.
+fn worst(b: &Bore) -> Real {
+    let e = b.errors;
+    e.0.abs().max(e.1.abs()).max(e.2.abs())
+}
+
+/// Target of the section: every quantity within this of Stoker at the finest spacing.
+const TARGET: Real = 0.05;
+
+/// Section of the report: the bore, every variant, two still-water depths.
+pub(super) fn section(
+    ctx: &Ctx,
+    md: &mut String,
+    log: &mut dyn FnMut(&str),
+) -> Result<Vec<(String, Bore)>, StudyError> {
+    let l0s: Vec<Real> = match ctx.depth {
+        Depth::Quick => vec![1.0 / 20.0],
+        Depth::Full => vec![1.0 / 20.0, 1.0 / 30.0, 1.0 / 40.0],
+    };
+    let ratios = [0.1, 0.3];
+    let _ = writeln!(md, "## 6. Dam break onto a wet bed (bore)\n");
+    let _ = writeln!(
+        md,
+        "A column h0 = 1 m deep and 10 m long is released onto still water h1 = 0.1 h0 and 0.3 h0 deep in an 11 m channel, for 2.5 s (`scenes/bore.toml`; the rarefaction reflected at the back wall would arrive only at 3.2 s). \
+         Stoker's (1957) exact shallow-water solution: a rarefaction runs into the column and a bore of depth hm \
+         and speed S into the still water, with flow speed um behind it. The front is the most downstream point \
+         where the smoothed depth passes h1 + ½(hm − h1); S is the least-squares slope of its position over the \
+         second half of the run; hm and um are medians over the middle half of the state between the rarefaction's \
+         tail and the front, averaged over the same samples. Shallow-water theory neglects the vertical \
+         acceleration at the front (the experiments of Jánosi et al. 2004 show a jet there), so a few per cent is \
+         the physics, not only the scheme. Target at the finest spacing: all three within {:.0} %.\n",
+        100.0 * TARGET
+    );
+    let _ = writeln!(
+        md,
+        "| h1/h0 | variant | l0 (m) | hm (m), exact | error | S (m/s), exact | error | um (m/s), exact | error | target | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut csv = String::from(
+        "ratio,variant,l0,hm,hm_exact,S,S_exact,um,um_exact,err_hm,err_S,err_um,samples,steps,wall_seconds,diverged\n",
+    );
+    let mut bores: Vec<(String, Bore)> = Vec::new();
+    let finest = *l0s.last().expect("resolutions");
+    for &ratio in &ratios {
+        for (_, v) in ctx.vs.iter() {
+            for &l0 in &l0s {
+                log(&format!("bore h1/h0 = {ratio} {} l0 = {l0:.4}", v.name));
+                let b = bore(v, ratio, l0, &[])?;
+                let (m, e, x) = (&b.measured, b.errors, b.exact);
+                let met = b.run.diverged.is_none() && worst(&b) <= TARGET;
+                let _ = writeln!(
+                    md,
+                    "| {ratio} | {} | {l0:.4} | {:.3}, {:.3} | {} | {:.3}, {:.3} | {} | {:.3}, {:.3} | {} | {} | {:.1} | {} |",
+                    v.name,
+                    m.depth,
+                    x.0,
+                    pct(e.0),
+                    m.speed,
+                    x.1,
+                    pct(e.1),
+                    m.velocity,
+                    x.2,
+                    pct(e.2),
+                    if (l0 - finest).abs() < 1e-12 { super::section::mark(met) } else { "" },
+                    b.run.wall_seconds,
+                    status(&b.run)
+                );
+                let _ = writeln!(
+                    csv,
+                    "{ratio},{},{l0},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    v.name,
+                    m.depth,
+                    x.0,
+                    m.speed,
+                    x.1,
+                    m.velocity,
+                    x.2,
+                    e.0,
+                    e.1,
+                    e.2,
+                    m.samples,
+                    b.run.steps,
+                    b.run.wall_seconds,
+                    b.run.diverged.is_some()
+                );
+                bores.push((v.name.clone(), b));
+            }
+        }
+        figure(ctx, md, &bores, ratio, finest)?;
+    }
+    std::fs::write(ctx.out.join("bore.csv"), csv).map_err(|e| StudyError::io(ctx.out, e))?;
+    Ok(bores)
+}
+
+/// Depth profiles at the end of the run at the finest spacing, against Stoker's.
+fn figure(
+    ctx: &Ctx,
+    md: &mut String,
+    bores: &[(String, Bore)],
+    ratio: Real,
+    finest: Real,
+) -> Result<(), StudyError> {
+    let runs: Vec<&(String, Bore)> = bores
+        .iter()
+        .filter(|(_, b)| b.ratio == ratio && (b.run.l0 - finest).abs() < 1e-12)
+        .collect();
+    let Some((_, first)) = runs.first() else {
+        return Ok(());
+    };
+    let (Some(x0), Some(x1)) = (
+        first.final_profile.first().map(|p| p.0),
+        first.final_profile.last().map(|p| p.0),
+    ) else {
+        return Ok(());
+    };
+    let end = first.end;
+    let c0 = (STANDARD_GRAVITY * first.h0).sqrt();
+    let exact: Vec<(Real, Real)> = (0..=600)
+        .map(|k| x0 + (x1 - x0) * k as Real / 600.0)
+        .map(|x| {
+            (
+                x,
+                first.h0 * analytic::stoker_depth(ratio, x / (c0 * end.max(1e-9))),
+            )
+        })
+        .collect();
+    let mut lines = vec![Line {
+        label: "Stoker (1957), exact shallow water".into(),
+        points: exact,
+        colour: RGBColor(0, 0, 0),
+        markers: false,
+    }];
+    lines.extend(runs.iter().enumerate().map(|(k, (n, b))| Line {
+        label: n.clone(),
+        points: b.final_profile.iter().map(|p| (p.0, p.1)).collect(),
+        colour: colour(k),
+        markers: false,
+    }));
+    let file = format!("bore_{}.svg", (ratio * 10.0).round() as i64);
+    plot::chart(
+        &ctx.out.join(&file),
+        &format!("bore, h1/h0 = {ratio}: depth at t = {end:.2} s, l0 = {finest:.4} m"),
+        "x (m), gate at 0",
+        "h (m)",
+        &lines,
+        &Vec::<Markers>::new(),
+    )?;
+    let _ = writeln!(md, "\n![bore h1/h0 = {ratio}]({file})\n");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact solution, sampled like a run, must measure as itself:
+    /// S to the bin width over the window, hm and um exactly.
+    #[test]
+    fn measure_recovers_the_exact_bore() {
+        let (h0, ratio, bin) = (1.0, 0.3, 0.05);
+        let c0 = (STANDARD_GRAVITY * h0).sqrt();
+        let (hm, s, um) = analytic::stoker(ratio);
+        let samples: Vec<BoreSample> = (1..=40)
+            .map(|k| k as Real * 0.05)
+            .map(|t| {
+                let x: Vec<Real> = (0..240).map(|b| -5.0 + (b as Real + 0.5) * bin).collect();
+                let h = x
+                    .iter()
+                    .map(|&x| h0 * analytic::stoker_depth(ratio, x / (c0 * t)))
+                    .collect();
+                let u = x
+                    .iter()
+                    .map(|&x| {
+                        let xi = x / (c0 * t);
+                        if xi <= -1.0 || xi > s {
+                            0.0
+                        } else if xi <= um - hm.sqrt() {
+                            c0 * 2.0 * (1.0 + xi) / 3.0
+                        } else {
+                            um * c0
+                        }
+                    })
+                    .collect();
+                BoreSample { t, x, h, u }
+            })
+            .collect();
+        let m = measure(&samples, h0, ratio, (1.0, 2.0));
+        assert_eq!(m.samples, 21);
+        assert!((m.speed - s * c0).abs() / (s * c0) < 0.01, "{m:?}");
+        assert!((m.depth - hm).abs() < 1e-12, "{m:?}");
+        assert!((m.velocity - um * c0).abs() < 1e-12, "{m:?}");
+    }
+}
