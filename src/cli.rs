@@ -285,6 +285,31 @@ pub fn validate_command(quick: bool, out: Option<PathBuf>) -> Result<ExitCode, C
     Ok(ExitCode::SUCCESS)
 }
 
+/// `mpslab classical-jump`: the open-channel jump study.
+pub fn classical_jump_command(
+    quick: bool,
+    passes: f64,
+    out: Option<PathBuf>,
+) -> Result<ExitCode, CliError> {
+    use crate::studies::classical_jump::report;
+    if !(passes > 0.0 && passes.is_finite()) {
+        return Err(CliError::Usage(format!(
+            "--passes must be positive, got {passes}"
+        )));
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("reports/classical-jump"));
+    let started = std::time::Instant::now();
+    report::run(&out, &report::plan(quick), passes, &mut |m| {
+        eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
+    })?;
+    eprintln!(
+        "classical-jump report written to {} in {:.0} s",
+        out.join("README.md").display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `mpslab render`: a particles .vtu file as a pressure-coloured PNG.
 pub fn render_command(
     vtu: &Path,

@@ -72,6 +72,18 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run the classical hydraulic jump (open channel) study and write reports/classical-jump/.
+    ClassicalJump {
+        /// Two cases at y1/l0 = 5 (minutes) instead of the full study.
+        #[arg(long)]
+        quick: bool,
+        /// Run length in channel-flushing times (default 2).
+        #[arg(long, default_value_t = 2.0)]
+        passes: f64,
+        /// Report folder (default reports/classical-jump).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Render a particles .vtu file to a pressure-coloured PNG.
     Render {
         vtu: PathBuf,
@@ -152,6 +164,9 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             quiet,
         } => cli::compare_command(sweep.as_deref(), shard.as_deref(), !no_report, !quiet),
         Command::Validate { quick, out } => cli::validate_command(quick, out),
+        Command::ClassicalJump { quick, passes, out } => {
+            cli::classical_jump_command(quick, passes, out)
+        }
         Command::Render {
             vtu,
             png,

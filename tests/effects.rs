@@ -216,3 +216,93 @@ fn open_edges_remove_and_count_what_crosses_them_closed_edges_stop_the_run() {
         .zip(&sim_open.particles.kind)
         .all(|(p, k)| *k != Kind::Fluid || p[1] <= 0.3));
 }
+
+const CHANNEL: &str = r#"
+name = "channel"
+l0 = 0.02
+end_time = 1.0
+[time_step]
+kind = "courant"
+courant = 0.2
+dt_max = 2e-3
+[effects]
+gravity = {}
+open_channel = {}
+open_edges = { edges = ["left", "top"] }
+[geometry]
+kind = "classical_jump"
+y1 = 0.1
+froude = 2.0
+upstream = 10.0
+downstream = 4.0
+"#;
+
+/// Guards the open channel's buffers: the inflow is a conveyor whose
+/// discharge is exact (every column that crosses the face becomes fluid, so
+/// after time t exactly the columns within V1 t of the face have entered,
+/// give or take the one crossing at that moment); the outflow buffer moves
+/// at q / y_t; every fluid particle entering or leaving is counted; and a
+/// channel geometry without the effect, or the effect without a channel, is
+/// refused before any work starts.
+#[test]
+fn open_channel_feeds_exactly_its_discharge_and_counts_what_it_drains() {
+    use mpslab::geometry::ClassicalJumpGeometry;
+    let cfg = scene(CHANNEL, &[]);
+    let g = ClassicalJumpGeometry {
+        y1: 0.1,
+        froude: 2.0,
+        upstream: 10.0,
+        downstream: 4.0,
+        ..Default::default()
+    };
+    let (l0, v1) = (0.02, g.v1());
+    let u_out = g.discharge() / g.tailwater_level();
+    let mut s = sim(&cfg, &variant(VARIANT_STD));
+    let fluid0 = s.particles.count(Kind::Fluid) as u64;
+    for _ in 0..300 {
+        s.step().unwrap();
+    }
+    let rows = (g.y1 / l0).round() as u64;
+    // Columns of the initial buffer start at -buffer + l0/2, so the k-th
+    // crosses x = 0 after (k + ½) l0 / V1.
+    let columns = (v1 * s.time / l0 - 0.5).floor() as u64 + 1;
+    let added = s.counters.added;
+    assert!(
+        added == columns * rows || added == (columns - 1) * rows,
+        "{added} particles entered, expected {} columns of {rows}",
+        columns
+    );
+    let removed = s.counters.removed;
+    assert!(removed > 0, "nothing left through the outflow");
+    assert_eq!(
+        s.particles.count(Kind::Fluid) as u64 + removed,
+        fluid0 + added,
+        "every fluid particle is in the channel or counted in or out"
+    );
+    let x_out = g.outflow_face();
+    let p = &s.particles;
+    for i in 0..p.len() {
+        let (r, v) = (p.pos[i], p.vel[i]);
+        match p.kind[i] {
+            Kind::Fluid => assert!(r[0] < x_out, "fluid beyond the outflow face at {r:?}"),
+            Kind::Wall if r[1] > 0.0 && r[0] < 0.0 => {
+                assert_eq!(v, [v1, 0.0], "inflow buffer particle at {r:?}")
+            }
+            Kind::Wall if r[1] > 0.0 => {
+                assert!(r[0] >= x_out, "buffer particle inside the channel at {r:?}");
+                assert_eq!(v, [u_out, 0.0], "outflow buffer particle at {r:?}")
+            }
+            _ => {}
+        }
+    }
+
+    let without = scene(&CHANNEL.replace("open_channel = {}", ""), &[]);
+    let e = mpslab::scene::Scene::build(&without).unwrap_err();
+    assert_eq!(e.field, "effects.open_channel", "{e:?}");
+    let misplaced = scene(
+        &TANK.replace("gravity = {}", "gravity = {}\nopen_channel = {}"),
+        &[],
+    );
+    let e = mpslab::scene::Scene::build(&misplaced).unwrap_err();
+    assert_eq!(e.field, "effects.open_channel", "{e:?}");
+}

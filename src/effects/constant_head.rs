@@ -135,6 +135,10 @@ impl Effect for ConstantHead {
             self.next_id += 1;
             added += 1;
         }
-        EffectOutcome { removed: 0, added }
+        EffectOutcome {
+            removed: 0,
+            added,
+            changed: false,
+        }
     }
 }

@@ -5,6 +5,7 @@
 mod collision;
 mod constant_head;
 mod gravity;
+mod open_channel;
 mod open_edges;
 mod outflow;
 mod viscous;
@@ -12,6 +13,7 @@ mod viscous;
 pub use collision::{Collision, CollisionConfig};
 pub use constant_head::{ConstantHead, ConstantHeadConfig};
 pub use gravity::{Gravity, GravityConfig};
+pub use open_channel::{OpenChannelConfig, OpenChannelEffect};
 pub use open_edges::{Edge, OpenEdges, OpenEdgesConfig};
 pub use outflow::{Outflow, OutflowConfig};
 pub use viscous::ViscosityEffectConfig;
@@ -53,10 +55,13 @@ pub struct EffectContext<'a> {
 /// What an effect did that the step must know about.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EffectOutcome {
-    /// Particles marked in `remove`.
+    /// Fluid particles removed (marked in `remove`, or made buffer particles).
     pub removed: usize,
-    /// Particles appended to the arrays.
+    /// Fluid particles added (appended, or made fluid).
     pub added: usize,
+    /// The arrays or the kinds changed in any other way (buffer particles
+    /// appended, dropped through `remove`, or turned into fluid and back).
+    pub changed: bool,
 }
 
 pub trait Effect: Send {
@@ -68,6 +73,8 @@ pub trait Effect: Send {
 /// What building an effect may read: the scene's regions and particles.
 pub struct BuildContext<'a> {
     pub regions: &'a Regions,
+    /// The geometry's open channel, if it has one.
+    pub channel: Option<crate::geometry::OpenChannel>,
     pub particles: &'a Particles,
     pub l0: Real,
 }
@@ -125,4 +132,5 @@ effects! {
     outflow: OutflowConfig,
     open_edges: OpenEdgesConfig,
     constant_head: ConstantHeadConfig,
+    open_channel: OpenChannelConfig,
 }

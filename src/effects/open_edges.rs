@@ -92,6 +92,7 @@ impl Effect for OpenEdges {
         EffectOutcome {
             removed: gone,
             added: 0,
+            changed: false,
         }
     }
 }

@@ -79,6 +79,7 @@ impl Effect for Outflow {
         EffectOutcome {
             removed: gone,
             added: 0,
+            changed: false,
         }
     }
 }

@@ -4,12 +4,14 @@
 //! on. A kind is one file plus one line in [`GeometryConfig`].
 
 mod blocks;
+pub mod classical_jump;
 pub mod hydraulic_jump;
 mod perturb;
 mod rasterise;
 pub mod wet_dam_break;
 
 pub use blocks::{BlocksGeometry, FluidBlock, Rect, WallBlock};
+pub use classical_jump::ClassicalJumpGeometry;
 pub use hydraulic_jump::{HydraulicJumpGeometry, JumpLayout};
 pub use perturb::PerturbationConfig;
 pub use rasterise::rasterise;
@@ -45,6 +47,31 @@ pub trait GeometryKind {
     fn blocks(&self, l0: Real) -> BlocksGeometry;
     /// The regions the geometry's effects act on.
     fn regions(&self) -> Regions;
+    /// The open channel whose ends the `open_channel` effect feeds and
+    /// drains, at spacing `l0` (only geometries that have one).
+    fn channel(&self, _l0: Real) -> Option<OpenChannel> {
+        None
+    }
+}
+
+/// An open channel's inflow and outflow buffers (the `open_channel`
+/// effect): particles in [inflow_face − buffer, inflow_face) move at the
+/// inflow speed with the inflow depth, particles in [outflow_face,
+/// outflow_face + buffer) at the outflow speed.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct OpenChannel {
+    /// x where buffer particles become fluid, m.
+    pub inflow_face: Real,
+    /// x where fluid particles join the outflow buffer, m.
+    pub outflow_face: Real,
+    /// Length of each buffer, m.
+    pub buffer: Real,
+    /// Depth of the inflow, m.
+    pub inflow_depth: Real,
+    /// Speed of the inflow, m/s.
+    pub inflow_speed: Real,
+    /// Speed of the outflow buffer, m/s: discharge / tailwater level.
+    pub outflow_speed: Real,
 }
 
 crate::axis! {
@@ -54,6 +81,7 @@ crate::axis! {
         Blocks(BlocksGeometry),
         HydraulicJump(HydraulicJumpGeometry),
         WetDamBreak(WetDamBreakGeometry),
+        ClassicalJump(ClassicalJumpGeometry),
     }
     view GeometryKind
 }

@@ -15,6 +15,8 @@ pub struct Scene {
     pub space: Space,
     /// Regions the effects act on (the scene's own outflow regions, else the geometry's).
     pub regions: Regions,
+    /// The geometry's open channel, if it has one.
+    pub channel: Option<geometry::OpenChannel>,
 }
 
 impl Scene {
@@ -23,6 +25,23 @@ impl Scene {
         let (mut particles, space) = geometry::rasterise(&config.geometry.blocks(l0), l0)?;
         if let Some(p) = &config.perturbation {
             p.apply(&mut particles, l0);
+        }
+        let channel = config.geometry.view().channel(l0);
+        match (channel, config.effects.open_channel.is_some()) {
+            (Some(ch), true) => crate::effects::OpenChannelEffect::mark_buffers(&ch, &mut particles),
+            (Some(_), false) => {
+                return Err(GeometryError::new(
+                    "effects.open_channel",
+                    "this geometry is an open channel: the scene must name open_channel = {} in [effects]",
+                ))
+            }
+            (None, true) => {
+                return Err(GeometryError::new(
+                    "effects.open_channel",
+                    "needs a geometry with an open channel (kind = \"classical_jump\")",
+                ))
+            }
+            (None, false) => {}
         }
         let mut regions = config.geometry.regions();
         if let Some(o) = &config.effects.outflow {
@@ -35,6 +54,7 @@ impl Scene {
             particles,
             space,
             regions,
+            channel,
         })
     }
 

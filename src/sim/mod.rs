@@ -177,6 +177,7 @@ impl Simulation {
             pressure: PressureSolve::new(variant.pressure),
             effects: scene.config.effects.build(&BuildContext {
                 regions: &scene.regions,
+                channel: scene.channel,
                 particles: &scene.particles,
                 l0: scene.config.l0,
             }),
@@ -304,9 +305,11 @@ impl Simulation {
         self.timers.add("weights", t.elapsed().as_secs_f64());
     }
 
-    fn run_effects(&mut self, stage: Stage, dt: Real) -> (usize, usize) {
+    /// Run the effects of `stage`: (fluid removed, fluid added, arrays changed).
+    fn run_effects(&mut self, stage: Stage, dt: Real) -> (usize, usize, bool) {
         let mut removed = 0;
         let mut added = 0;
+        let mut changed = false;
         self.remove.iter_mut().for_each(|r| *r = false);
         for e in self.effects.iter_mut().filter(|e| e.stage() == stage) {
             let t = Instant::now();
@@ -329,12 +332,13 @@ impl Simulation {
                 }
             }
             added += out.added;
+            changed |= out.changed;
             self.timers.add(e.name(), t.elapsed().as_secs_f64());
         }
-        if removed > 0 {
+        if removed > 0 || changed {
             self.apply_removal();
         }
-        (removed, added)
+        (removed, added, changed)
     }
 
     /// Drop the particles marked in `remove` from every per-particle array.
@@ -486,8 +490,8 @@ impl Simulation {
         self.timers.add("correction", t.elapsed().as_secs_f64());
 
         // End of step: effects that add or remove particles.
-        let (removed, added) = self.run_effects(Stage::AfterStep, dt);
-        if removed + added > 0 {
+        let (removed, added, changed) = self.run_effects(Stage::AfterStep, dt);
+        if removed + added > 0 || changed {
             self.candidates_valid = false;
             self.pairs_current = false;
             self.counters.removed += removed as u64;

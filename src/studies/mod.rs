@@ -1,6 +1,7 @@
 //! Studies: each folder runs its cases, measures them and writes its report
 //! over the shared writer in [`crate::report`].
 
+pub mod classical_jump;
 pub mod depth;
 pub mod hydraulic_jump;
 pub mod validation;

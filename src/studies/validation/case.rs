@@ -30,7 +30,7 @@ pub fn build(name: &str, sets: &[String]) -> Result<Scene, StudyError> {
     Ok(Scene::from_file(&cfg, &path.display().to_string())?)
 }
 
-pub(super) fn scene_error(name: &str, message: &str) -> StudyError {
+pub fn scene_error(name: &str, message: &str) -> StudyError {
     StudyError::Scene {
         file: scene_path(name).display().to_string(),
         message: message.into(),
@@ -139,7 +139,7 @@ impl Observer for StabilityWatch {
     }
 }
 
-pub(super) fn run_case(
+pub fn run_case(
     scene: &Scene,
     variant: &VariantConfig,
     observers: &mut [&mut dyn Observer],
