@@ -453,3 +453,49 @@ fn hexagonal_lattice_with_symmetric_gradient_keeps_still_water_still() {
         minimum.max_speed
     );
 }
+
+// ------------------------------------------------------------ classical jump
+
+/// A classical jump at Fr1 = 2 in the open channel (y1/l0 = 5, two
+/// flushing times): the plateau behind the jump within 5 % of Bélanger's
+/// y2 (the outflow holds the tailwater at y2*, so this guards the level
+/// control and the inflow's discharge; the 3 % is for y1/l0 = 20),
+/// the toe's drift within the 0.02 V1, and the buffers' mass
+/// balance within 2 % over the settled half. A broken inflow (a wrong
+/// discharge) or outflow (no level control) moves the plateau and the toe
+/// far beyond these.
+#[test]
+fn classical_jump_at_froude_2_stands_at_belanger_depth() {
+    use mpslab::studies::classical_jump::classical_jump;
+    let v = variant("fast", &[]);
+    let r = classical_jump(&v, 2.0, 5.0, 2.0, &[]).unwrap();
+    let m = &r.measured;
+    println!(
+        "classical jump Fr1 = 2: y2/y2* {:.4} ± {:.4}, drift/V1 {:+.4}, mass {:+.4}, toe/y1 {:.2} ± {:.2}, {} samples, {:.1} s",
+        r.y2_over_belanger(),
+        m.y2.1 / r.y2_belanger,
+        r.toe_drift_over_v1(),
+        m.mass_imbalance,
+        m.toe.0 / r.y1,
+        m.toe.1 / r.y1,
+        m.samples,
+        r.run.wall_seconds
+    );
+    assert!(r.run.diverged.is_none(), "{:?}", r.run.diverged);
+    assert!(m.samples >= 20, "too few settled samples: {}", m.samples);
+    assert!(
+        (r.y2_over_belanger() - 1.0).abs() <= 0.05,
+        "y2/y2* = {}",
+        r.y2_over_belanger()
+    );
+    assert!(
+        r.toe_drift_over_v1().abs() <= 0.02,
+        "drift/V1 = {}",
+        r.toe_drift_over_v1()
+    );
+    assert!(
+        m.mass_imbalance.abs() <= 0.02,
+        "mass imbalance {}",
+        m.mass_imbalance
+    );
+}

@@ -12,7 +12,7 @@
 //! - the surface velocity of a bin is the mean u of its column's top two
 //!   layers; averaged in the toe's frame over the settled samples, the
 //!   roller is where it is negative, and its end Lr the first point behind
-//!   the first negative one where it turns positive again;
+//!   the most negative one from which it stays positive ([`roller_end`]);
 //! - the specific energy h + u²/2g upstream (over [x1 − 6 y1, x1 − 2 y1])
 //!   and on the plateau gives the head loss, against (y2 − y1)³ / (4 y1 y2);
 //! - the buffers' counters give the mass fluxes in and out.
@@ -328,12 +328,7 @@ pub fn measure(
         .filter(|&b| cnt[b] > 0)
         .map(|b| ((b as Real + 0.5) * bin, su[b] / cnt[b] as Real))
         .collect();
-    let roller = surface
-        .iter()
-        .position(|p| p.1 < 0.0)
-        .and_then(|k0| surface[k0..].iter().find(|p| p.1 >= 0.0))
-        .map(|p| p.0 - 0.5 * bin)
-        .unwrap_or(Real::NAN);
+    let roller = roller_end(&surface, bin);
     let losses: Vec<Real> = used.iter().map(|s| s.e1 - s.e2).collect();
     let mass_imbalance = match (used.first(), used.last()) {
         (Some(a), Some(b)) if b.n_in > a.n_in => {
@@ -352,6 +347,26 @@ pub fn measure(
         mass_imbalance,
         surface,
     }
+}
+
+/// The roller's end in a time-averaged surface velocity (ξ, u_s) in the
+/// toe's frame: behind the most negative u_s, the first point from which u_s
+/// stays ≥ 0 for three bins (the surface stagnation point; a single
+/// positive bin in the roller's noise does not end it). NaN when u_s is
+/// never negative (no roller).
+pub fn roller_end(surface: &[(Real, Real)], bin: Real) -> Real {
+    let Some((k_min, _)) = surface
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.1 < 0.0)
+        .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+    else {
+        return Real::NAN;
+    };
+    (k_min..surface.len().saturating_sub(2))
+        .find(|&k| (k..k + 3).all(|j| surface[j].1 >= 0.0))
+        .map(|k| surface[k].0 - 0.5 * bin)
+        .unwrap_or(Real::NAN)
 }
 
 /// Simulated time of a run: `passes` times the time the subcritical flow
@@ -412,4 +427,34 @@ pub fn classical_jump(
         samples: w.samples,
         end_time: end,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A surface velocity that is negative over [1, 3) with one positive
+    /// bin of noise inside, positive elsewhere: the roller ends at 3.
+    #[test]
+    fn roller_ends_where_the_surface_flow_turns_downstream_for_good() {
+        let bin = 0.1;
+        let s: Vec<(Real, Real)> = (0..60)
+            .map(|k| {
+                let xi = (k as Real + 0.5) * bin;
+                let u = if (1.0..3.0).contains(&xi) && k != 20 {
+                    -0.2 - 0.01 * k as Real
+                } else {
+                    0.1
+                };
+                (xi, u)
+            })
+            .collect();
+        assert!(
+            (roller_end(&s, bin) - 3.0).abs() < 1e-9,
+            "{}",
+            roller_end(&s, bin)
+        );
+        let none: Vec<(Real, Real)> = s.iter().map(|p| (p.0, 0.1)).collect();
+        assert!(roller_end(&none, bin).is_nan());
+    }
 }

@@ -157,9 +157,36 @@ pub fn run(
         }
     }
     std::fs::write(out.join("results.csv"), csv).map_err(|e| StudyError::io(out, e))?;
+    write_series(out, &runs)?;
     figures(out, &runs, &mut md)?;
     let _ = writeln!(md, "{}", READING);
     std::fs::write(out.join("README.md"), md).map_err(|e| StudyError::io(out, e))?;
+    Ok(())
+}
+
+/// Every run's samples and time-averaged surface velocity, one CSV each in `runs/`.
+fn write_series(out: &Path, runs: &[ClassicalJump]) -> Result<(), StudyError> {
+    let dir = out.join("runs");
+    std::fs::create_dir_all(&dir).map_err(|e| StudyError::io(&dir, e))?;
+    for r in runs {
+        let stem = format!("{}_fr{}_y1l0_{}", r.run.variant, r.froude, r.y1_over_l0);
+        let mut s = String::from("t,toe,y2,e1,e2,n_in,n_out\n");
+        for q in &r.samples {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{}",
+                q.t, q.toe, q.y2, q.e1, q.e2, q.n_in, q.n_out
+            );
+        }
+        let path = dir.join(format!("{stem}_samples.csv"));
+        std::fs::write(&path, s).map_err(|e| StudyError::io(&path, e))?;
+        let mut s = String::from("xi,surface_u\n");
+        for (x, u) in &r.measured.surface {
+            let _ = writeln!(s, "{x},{u}");
+        }
+        let path = dir.join(format!("{stem}_surface.csv"));
+        std::fs::write(&path, s).map_err(|e| StudyError::io(&path, e))?;
+    }
     Ok(())
 }
 
@@ -239,7 +266,7 @@ discharge is exact by construction. The run lasts two flushing times of the chan
 Measured every 0.05 s: the toe x1, the first point from the inflow where the smoothed depth reaches \
 y1 + ¼(y2* − y1); y2, the median depth of the plateau [x1 + 4.5 y2*, outflow − y2*]; the roller length Lr, \
 from the toe to where the surface velocity (mean u of the top two layers, time-averaged in the toe's frame) \
-turns positive behind the first point where it is negative; the head loss, from the specific energy \
+turns positive for good (three bins) behind its most negative point; the head loss, from the specific energy \
 h + u²/2g over [x1 − 6 y1, x1 − 2 y1] and on the plateau; the mass imbalance, (particles out − particles in) \
 / particles in over the settled part, from the buffers' counters. Theory (`../shared/reference/README.md`): \
 Bélanger y2*/y1 = ½(√(1 + 8 Fr1²) − 1); Hager, Bremen & Kawagoshi (1990) Lr/y1 = −12 + 160 tanh(Fr1/20) \
