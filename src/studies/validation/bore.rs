@@ -238,6 +238,9 @@ fn worst(b: &Bore) -> Real {
     e.0.abs().max(e.1.abs()).max(e.2.abs())
 }
 
+/// Variants run at every spacing of the full report.
+const RESOLUTION_STUDY: [&str; 2] = ["fast", "fast_symmetric"];
+
 /// Target of the section: every quantity within this of Stoker at the finest spacing.
 const TARGET: Real = 0.05;
 
@@ -247,8 +250,9 @@ pub(super) fn section(
     md: &mut String,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<(String, Bore)>, StudyError> {
+    let coarse = vec![1.0 / 20.0];
     let l0s: Vec<Real> = match ctx.depth {
-        Depth::Quick => vec![1.0 / 20.0],
+        Depth::Quick => coarse.clone(),
         Depth::Full => vec![1.0 / 20.0, 1.0 / 30.0, 1.0 / 40.0],
     };
     let ratios = [0.1, 0.3];
@@ -262,8 +266,10 @@ pub(super) fn section(
          second half of the run; hm and um are medians over the middle half of the state between the rarefaction's \
          tail and the front, averaged over the same samples. Shallow-water theory neglects the vertical \
          acceleration at the front (the experiments of Jánosi et al. 2004 show a jet there), so a few per cent is \
-         the physics, not only the scheme. Target at the finest spacing: all three within {:.0} %.\n",
-        100.0 * TARGET
+         the physics, not only the scheme. Target at the finest spacing: all three within {:.0} %. \
+         The full report refines {} to l0 = h0/40; the other variants run at h0/20 only.\n",
+        100.0 * TARGET,
+        RESOLUTION_STUDY.map(|n| format!("`{n}`")).join(" and ")
     );
     let _ = writeln!(
         md,
@@ -276,7 +282,13 @@ pub(super) fn section(
     let finest = *l0s.last().expect("resolutions");
     for &ratio in &ratios {
         for (_, v) in ctx.vs.iter() {
-            for &l0 in &l0s {
+            // The resolution study is for the variants the jump report
+            // compares; the rest run at the coarsest spacing (the finest
+            // costs minutes per variant with the stiff ones).
+            let study = RESOLUTION_STUDY.contains(&v.name.as_str());
+            let own = if study { &l0s } else { &coarse };
+            let own_finest = *own.last().expect("resolutions");
+            for &l0 in own {
                 log(&format!("bore h1/h0 = {ratio} {} l0 = {l0:.4}", v.name));
                 let b = bore(v, ratio, l0, &[])?;
                 let (m, e, x) = (&b.measured, b.errors, b.exact);
@@ -294,7 +306,7 @@ pub(super) fn section(
                     m.velocity,
                     x.2,
                     pct(e.2),
-                    if (l0 - finest).abs() < 1e-12 { super::section::mark(met) } else { "" },
+                    if (l0 - own_finest).abs() < 1e-12 { super::section::mark(met) } else { "" },
                     b.run.wall_seconds,
                     status(&b.run)
                 );
@@ -336,6 +348,7 @@ fn figure(
     let runs: Vec<&(String, Bore)> = bores
         .iter()
         .filter(|(_, b)| b.ratio == ratio && (b.run.l0 - finest).abs() < 1e-12)
+        .filter(|(n, _)| RESOLUTION_STUDY.contains(&n.as_str()) || finest == 1.0 / 20.0)
         .collect();
     let Some((_, first)) = runs.first() else {
         return Ok(());
