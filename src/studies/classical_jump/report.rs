@@ -13,7 +13,7 @@ use std::path::Path;
 /// The runs of a study: (variant file stem, Fr1, y1/l0).
 pub type Plan = Vec<(String, Real, Real)>;
 
-/// The committed report's runs (about an hour on 2 cores), or a quick one.
+/// The committed report's runs, or a quick one.
 pub fn plan(quick: bool) -> Plan {
     let mut p = Plan::new();
     if quick {
@@ -22,12 +22,15 @@ pub fn plan(quick: bool) -> Plan {
         }
         return p;
     }
-    for v in ["fast", "fast_symmetric"] {
-        for fr in [2.0, 4.0, 6.0, 8.0] {
-            p.push((v.into(), fr, 5.0));
-        }
+    // About 45 minutes on 2 cores: Fr1 = 8 alone is 8 minutes at y1/l0 = 5,
+    // and halving l0 costs eight times as much.
+    for fr in [2.0, 4.0, 6.0, 8.0] {
+        p.push(("fast".into(), fr, 5.0));
     }
     for fr in [2.0, 4.0, 6.0] {
+        p.push(("fast_symmetric".into(), fr, 5.0));
+    }
+    for fr in [2.0, 4.0] {
         p.push(("fast".into(), fr, 10.0));
     }
     p
@@ -281,6 +284,8 @@ The toe's drift is the test of the jump's momentum balance, and its spread the t
 - **The start is violent.** The conjugate step has a vertical face y2* − y1 high; it collapses upstream \
 over the incoming stream as a plunging tongue before the roller forms, so the toe first runs upstream \
 (the figure of the toe), and the measurement uses only the second half of the run.\n\
-- **Missing from this report**, with the reason: y1/l0 = 20 (the issue's resolution for the targets: \
-Fr1 = 8 at y1/l0 = 20 is about 10⁵ particles for 10⁵ steps, hours on 2 cores), ensembles of seeded runs \
-(the spread here is over time within a run), and the variants of issue 12, which do not exist yet.\n";
+- **Missing from this report**, with the reason: y1/l0 = 20, the issue's resolution for its targets \
+(Fr1 = 8 at y1/l0 = 20 is about 3·10⁵ particles for 1.4·10⁵ steps, of the order of ten hours on 2 cores; Fr1 = 4 several hours), \
+y1/l0 = 10 beyond Fr1 = 4, ensembles of seeded runs (the spread here is over time within one run), and the \
+variants of issue 12, which do not exist yet. No target of the issue can be called met or missed here, since \
+every one is stated for y1/l0 = 20; the table shows where the coarse runs stand.\n";
