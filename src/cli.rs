@@ -285,6 +285,25 @@ pub fn validate_command(quick: bool, out: Option<PathBuf>) -> Result<ExitCode, C
     Ok(ExitCode::SUCCESS)
 }
 
+/// `mpslab sensitivity`: the López set-up over its unknowns.
+pub fn sensitivity_command(
+    quick: bool,
+    out: Option<PathBuf>,
+    runs: Option<PathBuf>,
+    progress: bool,
+) -> Result<ExitCode, CliError> {
+    let out = out.unwrap_or_else(|| PathBuf::from("reports/lopez-sensitivity"));
+    let runs = runs.unwrap_or_else(|| PathBuf::from("runs/lopez-sensitivity"));
+    let started = std::time::Instant::now();
+    crate::studies::hydraulic_jump::sensitivity::run(quick, &runs, &out, progress)?;
+    eprintln!(
+        "sensitivity report written to {} in {:.0} s",
+        out.join("README.md").display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `mpslab classical-jump`: the open-channel jump study.
 pub fn classical_jump_command(
     quick: bool,

@@ -84,6 +84,21 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run the López set-up sensitivity study (weir heights) and write reports/lopez-sensitivity/.
+    Sensitivity {
+        /// Two settings, ensembles of 2 (minutes) instead of the full study.
+        #[arg(long)]
+        quick: bool,
+        /// Report folder (default reports/lopez-sensitivity).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Where the runs go (default runs/lopez-sensitivity).
+        #[arg(long)]
+        runs: Option<PathBuf>,
+        /// No per-run progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Render a particles .vtu file to a pressure-coloured PNG.
     Render {
         vtu: PathBuf,
@@ -164,6 +179,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             quiet,
         } => cli::compare_command(sweep.as_deref(), shard.as_deref(), !no_report, !quiet),
         Command::Validate { quick, out } => cli::validate_command(quick, out),
+        Command::Sensitivity {
+            quick,
+            out,
+            runs,
+            quiet,
+        } => cli::sensitivity_command(quick, out, runs, !quiet),
         Command::ClassicalJump { quick, passes, out } => {
             cli::classical_jump_command(quick, passes, out)
         }

@@ -9,6 +9,7 @@ pub mod accuracy;
 pub mod measure;
 pub mod reference;
 pub mod report;
+pub mod sensitivity;
 pub mod snapshots;
 pub mod spread;
 pub mod sweep;
