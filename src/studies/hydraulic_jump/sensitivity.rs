@@ -7,9 +7,10 @@
 //! held by the set-up, not the scheme).
 //!
 //! `mpslab sensitivity` runs `fast` at the default comparison's spacing and
-//! time on every setting (weir heights 1, 2 and 3 m, the channel filled to
-//! the crest at the start), resumably in `runs/lopez-sensitivity/`, and
-//! writes `reports/lopez-sensitivity/`. The calibration case is h0 = 18 m;
+//! time on every setting ([`settings`]: weir heights 1, 2 and 3 m with the
+//! channel filled to the crest at the start, a longer reservoir, a constant
+//! head), resumably in `runs/lopez-sensitivity/`, and writes
+//! `reports/lopez-sensitivity/`. The calibration case is h0 = 18 m;
 //! 10 and 32 m check whether a setting chosen on it carries over.
 
 use super::accuracy::{self, load_all, RunData};
@@ -28,20 +29,38 @@ pub struct Setting {
     pub sets: Vec<String>,
 }
 
-/// The settings of the study: weir heights 1, 2, 3 m with the channel
-/// filled to the crest (`quick`: 1 and 3 m, ensembles of 2).
+/// The settings of the study: the seed's reading first (1 m weir, filled
+/// to the crest, 7 m reservoir, draining), then weir heights 2 and 3 m, a
+/// reservoir twice as long and a constant head (`quick`: the seed's and the
+/// 3 m weir, ensembles of 2).
 pub fn settings(quick: bool) -> Vec<Setting> {
-    let heights: &[Real] = if quick { &[1.0, 3.0] } else { &[1.0, 2.0, 3.0] };
-    heights
-        .iter()
-        .map(|&p| Setting {
-            label: format!("weir {p} m, tailwater {p} m"),
-            sets: vec![
-                format!("scene.geometry.weir_height={p}"),
-                format!("scene.geometry.tailwater_depth={p}"),
-            ],
-        })
-        .collect()
+    let weir = |p: Real| Setting {
+        label: format!("weir {p} m, tailwater {p} m"),
+        sets: vec![
+            format!("scene.geometry.weir_height={p}"),
+            format!("scene.geometry.tailwater_depth={p}"),
+        ],
+    };
+    let seed = Setting {
+        label: "seed: weir 1 m, tailwater 1 m".into(),
+        sets: vec![],
+    };
+    if quick {
+        return vec![seed, weir(3.0)];
+    }
+    vec![
+        seed,
+        weir(2.0),
+        weir(3.0),
+        Setting {
+            label: "weir 1 m, reservoir 14 m".into(),
+            sets: vec!["scene.geometry.reservoir_length=14".into()],
+        },
+        Setting {
+            label: "weir 1 m, constant head".into(),
+            sets: vec!["scene.effects.constant_head={}".into()],
+        },
+    ]
 }
 
 /// A setting's result for one case: spreads over the ensemble.
@@ -113,6 +132,9 @@ pub fn run(
     Ok(rows)
 }
 
+/// The case the settings are judged on; the other cases are predictions.
+const CALIBRATION: Real = 18.0;
+
 fn write(report: &Path, base: &SweepConfig, quick: bool, rows: &[Row]) -> Result<(), StudyError> {
     std::fs::create_dir_all(report).map_err(|e| StudyError::io(report, e))?;
     let mut md = String::from("# The López set-up: a sensitivity study\n\n");
@@ -142,16 +164,21 @@ fn write(report: &Path, base: &SweepConfig, quick: bool, rows: &[Row]) -> Result
     );
     let _ = writeln!(
         md,
-        "| setting | h0 (m) | RMS Δx1 (m) | RMS Δy2/y2 | toe to weir at the end (m) | parked | runtime per run (s) |\n|---|---|---|---|---|---|---|"
+        "| setting | h0 (m) | role | RMS Δx1 (m) | RMS Δy2/y2 | toe to weir at the end (m) | parked | runtime per run (s) |\n|---|---|---|---|---|---|---|---|"
     );
     let mut csv = String::from("setting,h0,quantity,mean,sd,min,max,n\n");
     let f1 = |v: Real| format!("{v:.1}");
     for r in rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {}/{} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {}/{} | {} |",
             r.setting,
             r.h0,
+            if r.h0 == CALIBRATION {
+                "calibration"
+            } else {
+                "prediction"
+            },
             r.dx1.cell(f1),
             r.dy2.cell_percent(),
             r.to_weir.cell(f1),
@@ -172,8 +199,8 @@ fn write(report: &Path, base: &SweepConfig, quick: bool, rows: &[Row]) -> Result
             );
         }
     }
-    // Which setting is best on the calibration case, and does it carry over?
-    let calib: Vec<&Row> = rows.iter().filter(|r| r.h0 == 18.0).collect();
+    // The setting chosen on the calibration case, and what it predicts.
+    let calib: Vec<&Row> = rows.iter().filter(|r| r.h0 == CALIBRATION).collect();
     if let Some(best) = calib
         .iter()
         .filter(|r| r.dx1.n > 0)
@@ -185,12 +212,39 @@ fn write(report: &Path, base: &SweepConfig, quick: bool, rows: &[Row]) -> Result
             .all(|r| best.dx1.clearly_below(&r.dx1));
         let _ = writeln!(
             md,
-            "\nOn the calibration case the smallest toe error is with **{}** ({} m), {} than every other setting \
-             (means apart by more than the two standard deviations together).\n",
+            "\n**Calibrated** on h0 = {CALIBRATION} m, the smallest toe error is with **{}** ({} m), {} than every \
+             other setting (means apart by more than the two standard deviations together). **Predicted** by it, \
+             beside the seed's reading (1 m weir):\n",
             best.setting,
             best.dx1.cell(f1),
             if clearly { "clearly smaller" } else { "not clearly smaller" }
         );
+        let _ = writeln!(
+            md,
+            "| h0 (m) | RMS Δx1, {} (m) | RMS Δx1, seed's reading (m) | RMS Δy2/y2, {} | RMS Δy2/y2, seed's reading |\n|---|---|---|---|---|",
+            best.setting, best.setting
+        );
+        let seed = rows.first().map(|r| r.setting.clone()).unwrap_or_default();
+        let mut cases: Vec<Real> = rows
+            .iter()
+            .map(|r| r.h0)
+            .filter(|&h| h != CALIBRATION)
+            .collect();
+        cases.sort_by(|a, b| a.total_cmp(b));
+        cases.dedup();
+        for h0 in cases {
+            let find = |s: &str| rows.iter().find(|r| r.setting == s && r.h0 == h0);
+            if let (Some(b), Some(z)) = (find(&best.setting), find(&seed)) {
+                let _ = writeln!(
+                    md,
+                    "| {h0} | {} | {} | {} | {} |",
+                    b.dx1.cell(f1),
+                    z.dx1.cell(f1),
+                    b.dy2.cell_percent(),
+                    z.dy2.cell_percent()
+                );
+            }
+        }
     }
     std::fs::write(report.join("results.csv"), csv).map_err(|e| StudyError::io(report, e))?;
     std::fs::write(report.join("README.md"), md).map_err(|e| StudyError::io(report, e))?;
