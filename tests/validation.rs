@@ -196,8 +196,8 @@ fn dam_break_front_matches_martin_moyce_and_stays_behind_ritter() {
 
 /// A dam break onto a wet bed (h1/h0 = 0.3, l0 = h0/15, 2.5 s) against
 /// Stoker's (1957) exact shallow-water solution: the bore's depth hm and
-/// speed S within 5 %, the report's target (the issue asks 3 % at the
-/// finest spacing; at h0/15 the bore is only 9 particles deep and the depth
+/// speed S within 5 % (the issue's and the report's 3 % is for the finest
+/// spacing, h0/40; at h0/15 the bore is only 9 particles deep and the depth
 /// is read to ±l0/2 = ±5.6 % of hm). A bore driven by the wrong gravity, a
 /// lost column or a solver that does not converge misses by far more:
 /// S ∝ √g, and hm is set by the column's head.

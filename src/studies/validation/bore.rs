@@ -241,8 +241,9 @@ fn worst(b: &Bore) -> Real {
 /// Variants run at every spacing of the full report.
 const RESOLUTION_STUDY: [&str; 2] = ["fast", "fast_symmetric"];
 
-/// Target of the section: every quantity within this of Stoker at the finest spacing.
-const TARGET: Real = 0.05;
+/// Target of the section (issue 13): every quantity within this of Stoker
+/// at the finest spacing.
+const TARGET: Real = 0.03;
 
 /// Section of the report: the bore, every variant, two still-water depths.
 pub(super) fn section(
@@ -271,16 +272,16 @@ pub(super) fn section(
         100.0 * TARGET,
         RESOLUTION_STUDY.map(|n| format!("`{n}`")).join(" and ")
     );
-    let _ = writeln!(
-        md,
-        "| h1/h0 | variant | l0 (m) | hm (m), exact | error | S (m/s), exact | error | um (m/s), exact | error | target | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
     let mut csv = String::from(
         "ratio,variant,l0,hm,hm_exact,S,S_exact,um,um_exact,err_hm,err_S,err_um,samples,steps,wall_seconds,diverged\n",
     );
     let mut bores: Vec<(String, Bore)> = Vec::new();
     let finest = *l0s.last().expect("resolutions");
     for &ratio in &ratios {
+        let _ = writeln!(
+            md,
+            "\n| h1/h0 | variant | l0 (m) | hm (m), exact | error | S (m/s), exact | error | um (m/s), exact | error | target | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
         for (_, v) in ctx.vs.iter() {
             // The resolution study is for the variants the jump report
             // compares; the rest run at the coarsest spacing (the finest
