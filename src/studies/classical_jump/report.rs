@@ -22,14 +22,14 @@ pub fn plan(quick: bool) -> Plan {
         }
         return p;
     }
-    // About 40 minutes on 2 cores: Fr1 = 8 alone is 8 minutes at y1/l0 = 5,
-    // and halving l0 costs eight times as much, so the resolution study
-    // (to the issue's y1/l0 = 20) is at Fr1 = 2.
-    for fr in [2.0, 4.0, 6.0, 8.0] {
-        p.push(("fast".into(), fr, 5.0));
-    }
-    for fr in [2.0, 4.0, 6.0] {
-        p.push(("fast_symmetric".into(), fr, 5.0));
+    // About 25 minutes on 2 cores. Fr1 = 6 alone takes 10 minutes at
+    // y1/l0 = 5 and Fr1 = 8 about half an hour, and halving l0 costs eight
+    // times as much, so the committed report has Fr1 = 2 and 4 at y1/l0 = 5
+    // and the resolution study (to the issue's y1/l0 = 20) at Fr1 = 2.
+    for v in ["fast", "fast_symmetric"] {
+        for fr in [2.0, 4.0] {
+            p.push((v.into(), fr, 5.0));
+        }
     }
     for res in [10.0, 20.0] {
         p.push(("fast".into(), 2.0, res));
@@ -285,9 +285,9 @@ The toe's drift is the test of the jump's momentum balance, and its spread the t
 - **The start is violent.** The conjugate step has a vertical face y2* − y1 high; it collapses upstream \
 over the incoming stream as a plunging tongue before the roller forms, so the toe first runs upstream \
 (the figure of the toe), and the measurement uses only the second half of the run.\n\
-- **Missing from this report**, with the reason: y1/l0 = 20, the issue's resolution for its targets \
-beyond Fr1 = 2 (Fr1 = 8 at y1/l0 = 20 is about 3·10⁵ particles for 1.4·10⁵ steps, of the order of ten hours on \
-2 cores; Fr1 = 4 several hours), \
+- **Missing from this report**, with the reason: Fr1 = 6 and 8 (10 and about 30 minutes each at y1/l0 = 5; \
+`mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
+targets, beyond Fr1 = 2 (Fr1 = 8 there is about 3·10⁵ particles for 1.4·10⁵ steps, days on 2 cores), \
 ensembles of seeded runs (the spread here is over time within one run), and the \
 variants of issue 12, which do not exist yet. Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
 targets be called met or missed; the other rows show where the coarse runs stand.\n";

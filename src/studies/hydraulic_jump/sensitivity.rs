@@ -156,7 +156,7 @@ fn write(report: &Path, base: &SweepConfig, quick: bool, rows: &[Row]) -> Result
         md,
         "López et al. (2010) do not state the tailwater control, the initial tailwater, the reservoir's length \
          or the frame of their x; the seed study's 1 m weir cannot hold the Bélanger depth (see the hydraulic-jump \
-         report), so its jumps are repelled to the weir. Here the weir (and the still water it holds at the start) \
+         report), so its jumps are repelled towards the weir (in 30 s runs they park there at h0 = 18 and 32 m). Here the weir (and the still water it holds at the start) \
          is the unknown that is varied. h0 = 18 m is the calibration case: a setting chosen on it is a fit, and only \
          the other two cases test it. RMS errors are against López's experiment at its tabulated times within the run \
          (each read as the mean over ±0.5 s); each cell is the ensemble's mean ± standard deviation [min–max]. \
