@@ -31,6 +31,7 @@ use crate::particles::Kind;
 use crate::sim::Simulation;
 use crate::studies::depth::{depth_profile, DepthParams};
 use crate::studies::hydraulic_jump::measure::{belanger, hager_roller};
+use crate::studies::series::{median, slope};
 use crate::studies::validation::case::{build, run_case, scene_error, RunInfo};
 use crate::studies::StudyError;
 use serde::Serialize;
@@ -111,16 +112,6 @@ impl ClassicalJump {
     pub fn head_loss_over_theory(&self) -> Real {
         self.measured.head_loss / self.head_loss_theory
     }
-}
-
-/// Median of the finite values of `v` (NaN when there are none).
-fn median(mut v: Vec<Real>) -> Real {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return Real::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
 }
 
 fn mean_std(v: &[Real]) -> (Real, Real) {
@@ -296,16 +287,7 @@ pub fn measure(
         .filter(|s| s.toe.is_finite())
         .map(|s| (s.t, s.toe))
         .collect();
-    let drift = if fit.len() >= 2 {
-        let n = fit.len() as Real;
-        let mt = fit.iter().map(|p| p.0).sum::<Real>() / n;
-        let mx = fit.iter().map(|p| p.1).sum::<Real>() / n;
-        let sxy: Real = fit.iter().map(|p| (p.0 - mt) * (p.1 - mx)).sum();
-        let sxx: Real = fit.iter().map(|p| (p.0 - mt).powi(2)).sum();
-        sxy / sxx
-    } else {
-        Real::NAN
-    };
+    let drift = slope(&fit);
     // Surface velocity in the toe's frame, over [0, 2.5 Lr_Hager] (at least 6 y2*).
     let bin = 2.0 * l0;
     let span = (2.5 * hager_roller(g.y1, g.froude)).max(6.0 * g.y2());

@@ -20,6 +20,7 @@ use crate::observe::{ObserveError, Observer};
 use crate::report::plot::{self, Line, Markers};
 use crate::sim::Simulation;
 use crate::studies::depth::{depth_profile, DepthParams};
+use crate::studies::series::{median, slope};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -51,14 +52,6 @@ pub struct BoreMeasure {
     pub state: Vec<(Real, Real, Real)>,
 }
 
-fn median(v: &mut [Real]) -> Real {
-    if v.is_empty() {
-        return Real::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
-}
-
 /// Measure the bore of `samples` (depths in m, gate at x = 0) against the
 /// column depth `h0` and the still-water ratio, over t ∈ `window`.
 pub fn measure(samples: &[BoreSample], h0: Real, ratio: Real, window: (Real, Real)) -> BoreMeasure {
@@ -76,18 +69,7 @@ pub fn measure(samples: &[BoreSample], h0: Real, ratio: Real, window: (Real, Rea
         .collect();
     let in_window = |t: Real| t >= window.0 - 1e-9 && t <= window.1 + 1e-9;
     let fit: Vec<(Real, Real)> = front.iter().copied().filter(|p| in_window(p.0)).collect();
-    let n = fit.len() as Real;
-    let speed = if fit.len() >= 2 {
-        let (mt, mx) = (
-            fit.iter().map(|p| p.0).sum::<Real>() / n,
-            fit.iter().map(|p| p.1).sum::<Real>() / n,
-        );
-        let sxy: Real = fit.iter().map(|p| (p.0 - mt) * (p.1 - mx)).sum();
-        let sxx: Real = fit.iter().map(|p| (p.0 - mt).powi(2)).sum();
-        sxy / sxx
-    } else {
-        Real::NAN
-    };
+    let speed = slope(&fit);
     let mut state = Vec::new();
     for s in samples {
         let Some(&(_, xb)) = front.iter().find(|p| p.0 == s.t) else {
@@ -96,14 +78,14 @@ pub fn measure(samples: &[BoreSample], h0: Real, ratio: Real, window: (Real, Rea
         let tail = tail_speed * s.t;
         let (a, b) = (tail + 0.25 * (xb - tail), xb - 0.25 * (xb - tail));
         let inside = |k: &usize| s.x[*k] >= a && s.x[*k] <= b;
-        let mut h: Vec<Real> = (0..s.x.len()).filter(inside).map(|k| s.h[k]).collect();
-        let mut u: Vec<Real> = (0..s.x.len())
+        let h: Vec<Real> = (0..s.x.len()).filter(inside).map(|k| s.h[k]).collect();
+        let u: Vec<Real> = (0..s.x.len())
             .filter(inside)
             .map(|k| s.u[k])
             .filter(|u| u.is_finite())
             .collect();
         if !h.is_empty() && !u.is_empty() {
-            state.push((s.t, median(&mut h), median(&mut u)));
+            state.push((s.t, median(h), median(u)));
         }
     }
     let used: Vec<&(Real, Real, Real)> = state.iter().filter(|p| in_window(p.0)).collect();
