@@ -441,11 +441,32 @@ pub struct Pairs {
     /// number-density radius (then they are `w_nd`, see [`Pairs::w_grad`]).
     w_grad_own: Vec<Real>,
     pub w_lap: Vec<Real>,
+    /// ∂w/∂r at the number-density radius; filled only when
+    /// [`Pairs::slopes`] is set (the higher-order source).
+    pub dw_nd: Vec<Real>,
+    /// w'' + (d − 3) w'/r at the Laplacian radius, the pair weight of the
+    /// higher-order Laplacian (Khayyer & Gotoh 2010); filled only when
+    /// [`Pairs::higher_order_laplacian`] is set.
+    pub w_hl: Vec<Real>,
+    /// Fill `dw_nd` at each refresh.
+    pub slopes: bool,
+    /// Fill `w_hl` at each refresh.
+    pub higher_order_laplacian: bool,
     /// Number of refreshes (work counter).
     pub refreshes: u64,
 }
 
 impl Pairs {
+    /// Pairs that also cache ∂w/∂r (`slopes`) and the higher-order
+    /// Laplacian weights (`higher_order_laplacian`).
+    pub fn with_extras(slopes: bool, higher_order_laplacian: bool) -> Self {
+        Self {
+            slopes,
+            higher_order_laplacian,
+            ..Self::default()
+        }
+    }
+
     /// Gradient-radius weight of pair k.
     #[inline(always)]
     pub fn w_grad(&self, k: usize) -> Real {
@@ -490,6 +511,13 @@ impl Pairs {
         self.w_lap.resize(cap, 0.0);
         let own_grad = radii.gradient != radii.number_density;
         self.w_grad_own.resize(if own_grad { cap } else { 0 }, 0.0);
+        let (want_dw, want_hl) = (self.slopes, self.higher_order_laplacian);
+        self.dw_nd.resize(if want_dw { cap } else { 0 }, 0.0);
+        self.w_hl.resize(if want_hl { cap } else { 0 }, 0.0);
+        let (wdw, whl) = (
+            DisjointWriter::new(&mut self.dw_nd),
+            DisjointWriter::new(&mut self.w_hl),
+        );
         let re_max = radii.max();
         let re_max2 = re_max * re_max;
         let (wj, wd, wn, wg, wl) = (
@@ -528,6 +556,17 @@ impl Pairs {
                 } else {
                     &mut [][..]
                 };
+                // SAFETY: as above, each row writes only its own range.
+                let rdw = if want_dw {
+                    unsafe { wdw.slice(range.clone()) }
+                } else {
+                    &mut [][..]
+                };
+                let rhl = if want_hl {
+                    unsafe { whl.slice(range.clone()) }
+                } else {
+                    &mut [][..]
+                };
                 let pi = pos[i];
                 let mut k = 0;
                 for &j in &cand.index[range.clone()] {
@@ -556,6 +595,22 @@ impl Pairs {
                     } else {
                         0.0
                     };
+                    if want_dw {
+                        rdw[k] = if r < radii.number_density {
+                            K::dw(r, radii.number_density)
+                        } else {
+                            0.0
+                        };
+                    }
+                    if want_hl {
+                        let d = crate::math::DIM as Real;
+                        rhl[k] = if r < radii.laplacian {
+                            let rr = r.max(0.01 * radii.laplacian);
+                            K::d2w(r, radii.laplacian) + (d - 3.0) * K::dw(r, radii.laplacian) / rr
+                        } else {
+                            0.0
+                        };
+                    }
                     k += 1;
                 }
                 *len = k as u32;

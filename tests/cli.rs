@@ -62,7 +62,10 @@ fn check_prints_resolved_defaults_and_derived_values() {
         "variants/seed.toml",
     ]);
     assert!(ok, "{err}");
-    assert!(out.contains("relaxation = 0.2"), "{out}");
+    assert!(
+        out.contains("source = { kind = \"number_density\", gamma = 0.2 }"),
+        "{out}"
+    );
     let comp: f64 = out
         .lines()
         .find_map(|l| l.strip_prefix("compressibility = "))

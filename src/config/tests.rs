@@ -19,7 +19,12 @@ solver = { kind = "iccg", rel_tol = 1e-8 }
 fn a_complete_variant_parses_with_defaults() {
     let v = parse_variant(VARIANT, "v.toml", &[]).unwrap();
     assert_eq!(v.radii.laplacian, 3.1);
-    assert_eq!(v.pressure.relaxation, 0.2);
+    assert_eq!(
+        v.pressure.source,
+        crate::pressure::SourceTerm::NumberDensity(crate::pressure::source::NumberDensity {
+            gamma: 0.2
+        })
+    );
     assert_eq!(v.pressure.compressibility, 0.45e-9);
     assert!(v.pressure.clamp_negative);
 }

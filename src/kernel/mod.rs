@@ -23,6 +23,11 @@ pub trait Kernel: crate::choice::Choice + Copy + Send + Sync + 'static {
     /// w(r) for a pair at distance `r` (0 ≤ r < re). Callers never pass r ≥ re;
     /// the weight is zero there by definition.
     fn w(r: Real, re: Real) -> Real;
+    /// ∂w/∂r at 0 < r < re (the higher-order source and Laplacian of
+    /// Khayyer & Gotoh 2009, 2010 need it).
+    fn dw(r: Real, re: Real) -> Real;
+    /// ∂²w/∂r² at 0 < r < re.
+    fn d2w(r: Real, re: Real) -> Real;
 }
 
 crate::axis! {
@@ -49,7 +54,26 @@ impl KernelFn<Real> for Weight {
     }
 }
 
+struct Slopes {
+    r: Real,
+    re: Real,
+}
+
+impl KernelFn<(Real, Real)> for Slopes {
+    fn call<K: Kernel>(self) -> (Real, Real) {
+        (K::dw(self.r, self.re), K::d2w(self.r, self.re))
+    }
+}
+
 impl KernelChoice {
+    /// (∂w/∂r, ∂²w/∂r²) at 0 < r < re; zero at and beyond re.
+    pub fn slopes(self, r: Real, re: Real) -> (Real, Real) {
+        if r >= re {
+            return (0.0, 0.0);
+        }
+        self.dispatch(Slopes { r, re })
+    }
+
     /// Evaluate the weight (zero at and beyond re).
     pub fn w(self, r: Real, re: Real) -> Real {
         if r >= re {
@@ -95,6 +119,32 @@ mod tests {
         approx::assert_relative_eq!(KernelChoice::Quadratic.w(1.0, 2.0), 0.25);
         approx::assert_relative_eq!(KernelChoice::Wendland.w(1.0, 2.0), 0.1875);
         approx::assert_relative_eq!(KernelChoice::Wendland.w(0.0, 2.0), 1.0);
+    }
+
+    /// ∂w/∂r and ∂²w/∂r² of every kernel against central differences of w.
+    #[test]
+    fn kernel_slopes_match_finite_differences() {
+        let re = 2.1;
+        for k in KernelChoice::ALL {
+            for i in 1..40 {
+                let r = re * (0.05 + 0.9 * i as Real / 40.0);
+                let h = 1e-5;
+                let fd1 = (k.w(r + h, re) - k.w(r - h, re)) / (2.0 * h);
+                let fd2 = (k.w(r + h, re) - 2.0 * k.w(r, re) + k.w(r - h, re)) / (h * h);
+                let (d1, d2) = k.slopes(r, re);
+                let scale = 1.0 + d1.abs();
+                assert!(
+                    (d1 - fd1).abs() < 1e-6 * scale,
+                    "{} w' at {r}: {d1} vs {fd1}",
+                    k.name()
+                );
+                assert!(
+                    (d2 - fd2).abs() < 1e-3 * (1.0 + d2.abs()),
+                    "{} w'' at {r}: {d2} vs {fd2}",
+                    k.name()
+                );
+            }
+        }
     }
 
     /// The smooth kernel must have a vanishing slope at re (finite difference).

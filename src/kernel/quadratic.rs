@@ -24,4 +24,12 @@ impl Kernel for Quadratic {
         let q = 1.0 - r * (1.0 / re);
         q * q
     }
+    #[inline(always)]
+    fn dw(r: Real, re: Real) -> Real {
+        -2.0 * (1.0 - r / re) / re
+    }
+    #[inline(always)]
+    fn d2w(_r: Real, re: Real) -> Real {
+        2.0 / (re * re)
+    }
 }

@@ -25,4 +25,14 @@ impl Kernel for Standard {
     fn w(r: Real, re: Real) -> Real {
         re / r.max(0.01 * re) - 1.0
     }
+    #[inline(always)]
+    fn dw(r: Real, re: Real) -> Real {
+        let r = r.max(0.01 * re);
+        -re / (r * r)
+    }
+    #[inline(always)]
+    fn d2w(r: Real, re: Real) -> Real {
+        let r = r.max(0.01 * re);
+        2.0 * re / (r * r * r)
+    }
 }

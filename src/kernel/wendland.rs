@@ -28,4 +28,18 @@ impl Kernel for Wendland {
         let a2 = a * a;
         a2 * a2 * (1.0 + 4.0 * q)
     }
+    #[inline(always)]
+    fn dw(r: Real, re: Real) -> Real {
+        // d/dq [(1 − q)⁴ (1 + 4q)] = −20 q (1 − q)³
+        let q = r / re;
+        let a = 1.0 - q;
+        -20.0 * q * a * a * a / re
+    }
+    #[inline(always)]
+    fn d2w(r: Real, re: Real) -> Real {
+        // d²/dq² = −20 (1 − q)³ + 60 q (1 − q)² = 20 (1 − q)² (4q − 1)
+        let q = r / re;
+        let a = 1.0 - q;
+        20.0 * a * a * (4.0 * q - 1.0) / (re * re)
+    }
 }

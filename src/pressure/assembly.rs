@@ -1,4 +1,5 @@
-use super::source::SourceInput;
+use super::source::{SourceInput, StartOfStep};
+use super::LaplacianModel;
 use super::PressureSolve;
 use crate::constants::Constants;
 use crate::math::Real;
@@ -21,10 +22,11 @@ pub struct PressureSystemInfo {
 
 /// Build A p = b over the fluid and wall particles off the free surface:
 ///
-///   −(1/ρ) ⟨∇²p⟩_i + α p_i / Δt² = γ (n*_i − n⁰) / (n⁰ Δt²),
+///   −(1/ρ) ⟨∇²p⟩_i + α p_i / Δt² = b_i,
 ///
-/// the textbook code's form of eq. 7 (Koshizuka et al. 2018): γ the
-/// relaxation coefficient, α the artificial compressibility. Free-surface
+/// the textbook code's form of eq. 7 (Koshizuka et al. 2018): α the
+/// artificial compressibility, b the configured source (the textbook's is
+/// γ (n*_i − n⁰) / (n⁰ Δt²)), ⟨∇²⟩ the configured Laplacian model. Free-surface
 /// neighbours enter the diagonal only (p = 0 there); dummy particles not at
 /// all. A group of unknowns with no path to the free surface would leave A
 /// singular but for α; as in the textbook code its diagonal is doubled.
@@ -37,6 +39,7 @@ pub(super) fn assemble(
     n: &[Real],
     surface: &[bool],
     vel: &[crate::math::Vector],
+    start: StartOfStep,
     dt: Real,
 ) -> PressureSystemInfo {
     let np = kind.len();
@@ -47,7 +50,12 @@ pub(super) fn assemble(
         .with_min_len(4096)
         .filter(|&i| kind[i] != Kind::Dummy && surface[i])
         .count();
-    let coef = c.laplacian_coef / c.rho;
+    // The Laplacian's pair weights and coefficient: 2d/(λn⁰) w (eq. 7) or
+    // (1/n⁰)(w'' + (d − 3) w'/r) (higher order, Khayyer & Gotoh 2010).
+    let (wl, coef) = match ps.cfg.laplacian {
+        LaplacianModel::Standard => (&pairs.w_lap[..], c.laplacian_coef / c.rho),
+        LaplacianModel::HigherOrder => (&pairs.w_hl[..], 1.0 / (c.lattice_laplacian.n0 * c.rho)),
+    };
     let alpha = ps.cfg.compressibility / (dt * dt);
     // One pass per row: coupled unknowns, diagonal, and whether the row
     // touches a free-surface particle (the seeds of the connectivity search).
@@ -60,7 +68,7 @@ pub(super) fn assemble(
         |i| {
             let (mut off, mut s, mut flag) = (0u32, 0.0, false);
             for k in pairs.range(i) {
-                let w = pairs.w_lap[k];
+                let w = wl[k];
                 let j = pairs.j[k] as usize;
                 if w <= 0.0 || kind[j] == Kind::Dummy {
                     continue;
@@ -78,8 +86,8 @@ pub(super) fn assemble(
                 flag,
             }
         },
-        |k| pairs.w_lap[k] > 0.0,
-        |k| -coef * pairs.w_lap[k],
+        |k| wl[k] > 0.0,
+        |k| -coef * wl[k],
     );
     let isolated = double_isolated(ps);
     let unk = &ps.unknowns;
@@ -89,8 +97,8 @@ pub(super) fn assemble(
         unknowns: unk,
         n,
         vel,
+        start,
         n0: c.n0(),
-        gamma: ps.cfg.relaxation,
         dt,
     };
     ps.cfg.source.fill(&input, &mut ps.b);

@@ -5,11 +5,13 @@
 
 mod assembly;
 pub mod gradient;
+pub mod laplacian;
 pub mod source;
 
 pub use assembly::PressureSystemInfo;
-pub use gradient::{correct, minimum_pressure, GradientForm};
-pub use source::SourceTerm;
+pub use gradient::{correct, minimum_pressure, Gradient, GradientCorrection, GradientForm};
+pub use laplacian::LaplacianModel;
+pub use source::{SourceTerm, StartOfStep};
 
 use crate::choice::{Choice, ChoiceInfo, Param, Range};
 use crate::constants::Constants;
@@ -25,17 +27,22 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PressureConfig {
-    /// Source term: `number_density` (default) or `mixed`.
+    /// Source term, a table with its own parameters (default
+    /// `{ kind = "number_density", gamma = 0.2 }`).
     #[serde(default)]
     pub source: SourceTerm,
-    /// Pair term of the gradient: `minimum` (default), `symmetric` or `difference`.
+    /// Pair term of the gradient: `minimum` (default), `symmetric`,
+    /// `difference` or `cmps`.
     #[serde(default)]
     pub gradient: GradientForm,
-    /// Relaxation coefficient γ of the source term, γ (ρ/Δt²)(n* − n⁰)/n⁰.
-    /// Default 0.2 (textbook code); 1 is the undamped original. With the
-    /// `mixed` source it weights the number-density part (use 0.01–0.05).
-    #[serde(default = "relaxation_default")]
-    pub relaxation: f64,
+    /// The gradient correction matrix (Khayyer & Gotoh 2011) on whichever
+    /// pair term; off by default.
+    #[serde(default)]
+    pub gradient_correction: GradientCorrection,
+    /// Laplacian model of the pressure equation: `standard` (default) or
+    /// `higher_order` (Khayyer & Gotoh 2010).
+    #[serde(default)]
+    pub laplacian: LaplacianModel,
     /// Artificial compressibility α, 1/Pa: adds α p/Δt² to the diagonal.
     /// Default 0.45e-9 (textbook code, about water's). Larger values make the
     /// system easier to solve and the fluid softer.
@@ -53,9 +60,6 @@ pub struct PressureConfig {
     pub solver: SolverConfig,
 }
 
-fn relaxation_default() -> f64 {
-    0.2
-}
 fn compressibility_default() -> f64 {
     0.45e-9
 }
@@ -68,7 +72,8 @@ impl Default for PressureConfig {
         Self {
             source: SourceTerm::default(),
             gradient: GradientForm::default(),
-            relaxation: relaxation_default(),
+            gradient_correction: GradientCorrection::default(),
+            laplacian: LaplacianModel::default(),
             compressibility: compressibility_default(),
             clamp_negative: true,
             warm_start: true,
@@ -85,17 +90,17 @@ impl Choice for PressureConfig {
         params: &[
             Param::nested("source", &SourceTerm::NODE, "right-hand side b"),
             Param::nested("gradient", &GradientForm::NODE, "pair term of the pressure gradient"),
-            Param::number(
-                "relaxation",
-                "",
-                Range::OpenClosed(0.0, 1.0),
-                "γ of the number-density source; 1 undamped, 0.2 textbook; 0.01–0.05 with `mixed`",
+            Param::nested(
+                "gradient_correction",
+                &GradientCorrection::NODE,
+                "the gradient correction matrix on the pair term, with its fallback",
             ),
+            Param::nested("laplacian", &LaplacianModel::NODE, "Laplacian model of the pressure equation"),
             Param::number(
                 "compressibility",
                 "1/Pa",
                 Range::NonNegative,
-                "α on the diagonal (α p/Δt²); larger is cheaper to solve and softer: sound speed c = √(γ/(ρα))",
+                "α on the diagonal (α p/Δt²); larger is cheaper to solve and softer: sound speed c = √(γ/(ρα)) with the source's density weight γ (1 for a rate source)",
             ),
             Param::value("clamp_negative", "set negative pressures to zero after the solve (textbook code)"),
             Param::value("warm_start", "start iterative solvers from the last pressures (cost only)"),
@@ -106,10 +111,13 @@ impl Choice for PressureConfig {
 
 impl PressureConfig {
     /// Effective sound speed of the pressure equation, c = √(γ/(ρα)), m/s: in
-    /// a static state it gives (n − n⁰)/n⁰ = αp/γ (infinite when α = 0).
-    /// Compare variants at equal c, or say that they are not.
+    /// a static state a source with a number-density term of weight γ gives
+    /// (n − n⁰)/n⁰ = αp/γ. A pure rate source (divergence, HS) has no such
+    /// term; its α acts as a compressibility 1/α, c = √(1/(ρα)). Infinite
+    /// when α = 0. Compare variants at equal c, or say that they are not.
     pub fn sound_speed(&self, density: f64) -> f64 {
-        (self.relaxation / (density * self.compressibility)).sqrt()
+        let gamma = self.source.view().density_weight().unwrap_or(1.0);
+        (gamma / (density * self.compressibility)).sqrt()
     }
 }
 
@@ -160,9 +168,10 @@ impl PressureSolve {
         n: &[Real],
         surface: &[bool],
         vel: &[crate::math::Vector],
+        start: StartOfStep,
         dt: Real,
     ) -> PressureSystemInfo {
-        assembly::assemble(self, c, pairs, kind, n, surface, vel, dt)
+        assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt)
     }
 
     /// Assemble and solve; writes the pressure of every particle (0 on the
@@ -176,11 +185,12 @@ impl PressureSolve {
         n: &[Real],
         surface: &[bool],
         vel: &[crate::math::Vector],
+        start: StartOfStep,
         dt: Real,
         pressure: &mut [Real],
     ) -> Result<PressureStats, SolveError> {
         let t0 = Instant::now();
-        let system = assembly::assemble(self, c, pairs, kind, n, surface, vel, dt);
+        let system = assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt);
         // Warm start from the previous pressures of the unknowns.
         let unk = &self.unknowns;
         self.x.resize(unk.len(), 0.0);

@@ -24,7 +24,7 @@ use crate::kernel::{Kernel, KernelFn};
 use crate::math::{Real, Vector};
 use crate::neighbours::{CandidateList, Pairs, Rows, Space};
 use crate::particles::{Kind, Particles, PermuteScratch};
-use crate::pressure::{self, PressureSolve, PressureStats};
+use crate::pressure::{Gradient, PressureSolve, PressureStats, StartOfStep};
 use crate::scene::Scene;
 use crate::viscosity::{self, PredictorInput, Viscosity, ViscosityStats};
 use rayon::prelude::*;
@@ -101,6 +101,11 @@ pub struct Simulation {
     free_surface: Box<dyn FreeSurface>,
     viscosity: Option<Box<dyn Viscosity>>,
     pressure: PressureSolve,
+    gradient: Gradient,
+    /// nᵏ and (Dn/Dt)ᵏ at the start of the step, for the sources that read
+    /// them (empty otherwise).
+    n_start: Vec<Real>,
+    rate_start: Vec<Real>,
     effects: Vec<Box<dyn Effect>>,
     candidates_valid: bool,
     /// The pair cache matches the current particle order (false after an outflow).
@@ -167,7 +172,10 @@ impl Simulation {
             space: scene.space,
             time: 0.0,
             step: 0,
-            pairs: Pairs::default(),
+            pairs: Pairs::with_extras(
+                variant.pressure.source.view().needs_slopes(),
+                variant.pressure.laplacian == crate::pressure::LaplacianModel::HigherOrder,
+            ),
             n: vec![0.0; n],
             surface: vec![false; n],
             force: vec![[0.0; 2]; n],
@@ -175,6 +183,12 @@ impl Simulation {
             free_surface: free_surface::build(&variant.free_surface),
             viscosity,
             pressure: PressureSolve::new(variant.pressure),
+            gradient: Gradient::new(
+                variant.pressure.gradient,
+                variant.pressure.gradient_correction,
+            ),
+            n_start: Vec::new(),
+            rate_start: Vec::new(),
             effects: scene.config.effects.build(&BuildContext {
                 regions: &scene.regions,
                 channel: scene.channel,
@@ -354,6 +368,12 @@ impl Simulation {
         self.particles.retain(&self.keep);
         crate::particles::retain_by(&mut self.n, &self.keep);
         crate::particles::retain_by(&mut self.surface, &self.keep);
+        if !self.n_start.is_empty() {
+            self.n_start.resize(n, 0.0);
+            self.rate_start.resize(n, 0.0);
+            crate::particles::retain_by(&mut self.n_start, &self.keep);
+            crate::particles::retain_by(&mut self.rate_start, &self.keep);
+        }
         self.remove.truncate(self.particles.len());
         self.remove.iter_mut().for_each(|r| *r = false);
     }
@@ -384,8 +404,12 @@ impl Simulation {
             .for_each(|f| *f = [0.0; 2]);
         self.timers.add("forces", t.elapsed().as_secs_f64());
         self.run_effects(Stage::BodyForce, dt);
+        let needs_start = self.pressure.cfg.source.view().needs_start_of_step();
         let needs_pairs = self.viscosity.as_ref().is_some_and(|v| v.needs_pairs());
-        if needs_pairs {
+        if needs_start {
+            self.refresh_pairs(Rows::FluidAndWall);
+            self.start_of_step();
+        } else if needs_pairs {
             self.refresh_pairs(Rows::Fluid);
         }
         let t = Instant::now();
@@ -460,6 +484,10 @@ impl Simulation {
             &self.n,
             &self.surface,
             &self.particles.vel,
+            StartOfStep {
+                n: &self.n_start,
+                rate: &self.rate_start,
+            },
             dt,
             &mut self.particles.pressure,
         )?;
@@ -469,11 +497,11 @@ impl Simulation {
 
         // 5. Gradient and correction.
         let t = Instant::now();
-        pressure::correct(
-            self.pressure.cfg.gradient,
+        self.gradient.correct(
             &self.constants,
             &self.pairs,
             &self.particles.kind,
+            &self.surface,
             &self.particles.pressure,
             dt,
             &mut self.particles.pos,
@@ -508,6 +536,31 @@ impl Simulation {
         Ok(report)
     }
 
+    /// nᵏ and, when the pairs carry slopes, (Dn/Dt)ᵏ of every particle at
+    /// the start of the step (pairs refreshed at r^k, velocities u^k).
+    fn start_of_step(&mut self) {
+        let t = Instant::now();
+        let n = self.particles.len();
+        self.n_start.resize(n, 0.0);
+        self.rate_start.resize(n, 0.0);
+        free_surface::number_density(&self.pairs, &self.particles.kind, &mut self.n_start);
+        if self.pairs.slopes {
+            let (pairs, kind, vel) = (&self.pairs, &self.particles.kind, &self.particles.vel);
+            self.rate_start
+                .par_iter_mut()
+                .with_min_len(1024)
+                .enumerate()
+                .for_each(|(i, r)| {
+                    *r = if kind[i] == Kind::Dummy {
+                        0.0
+                    } else {
+                        crate::pressure::source::number_density_rate(pairs, vel, i)
+                    }
+                });
+        }
+        self.timers.add("start_of_step", t.elapsed().as_secs_f64());
+    }
+
     /// Stage entry points for the benchmarks (`benches/mps.rs`): each runs
     /// one stage of a step on the current state, and is idempotent.
     #[doc(hidden)]
@@ -539,6 +592,12 @@ impl Simulation {
     /// Assemble the pressure system of the current state (after `bench_free_surface`).
     #[doc(hidden)]
     pub fn bench_pressure_assembly(&mut self, dt: Real) -> crate::pressure::PressureSystemInfo {
+        if self.n_start.len() != self.particles.len() {
+            // A benchmark on a state that never stepped: the start of the
+            // step is the current state.
+            self.n_start.clone_from(&self.n);
+            self.rate_start = vec![0.0; self.n.len()];
+        }
         self.pressure.assemble_only(
             &self.constants,
             &self.pairs,
@@ -546,6 +605,10 @@ impl Simulation {
             &self.n,
             &self.surface,
             &self.particles.vel,
+            StartOfStep {
+                n: &self.n_start,
+                rate: &self.rate_start,
+            },
             dt,
         )
     }
