@@ -285,6 +285,48 @@ pub fn validate_command(quick: bool, out: Option<PathBuf>) -> Result<ExitCode, C
     Ok(ExitCode::SUCCESS)
 }
 
+/// `mpslab still-water`: the hydrostatic tank of the validation report for
+/// some variants, printed (a quick look before a full `validate`).
+pub fn still_water_command(
+    variants: &[PathBuf],
+    l0: f64,
+    end: f64,
+    lattice: &str,
+) -> Result<ExitCode, CliError> {
+    use crate::kernel::Lattice;
+    let lattice = match lattice {
+        "square" => Lattice::Square,
+        "hexagonal" => Lattice::Hexagonal,
+        other => {
+            return Err(CliError::Usage(format!(
+                "--lattice must be square or hexagonal, got {other:?}"
+            )))
+        }
+    };
+    if !(l0 > 0.0 && end > 0.0) {
+        return Err(CliError::Usage("--l0 and --end must be positive".into()));
+    }
+    println!("| variant | c (m/s) | mean error | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | wall s | status |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for path in variants {
+        let v = crate::config::load_variant(path, &[])?;
+        let h = crate::studies::validation::hydrostatic::hydrostatic(&v, lattice, l0, end)?;
+        println!(
+            "| {} | {} | {:.2} % | {:.2} % | {:.4} | {:.4} | {:.4} | {:.0} | {} |",
+            v.name,
+            crate::studies::variant_table::sound_speed_cell(&v, 1000.0),
+            100.0 * h.bottom_mean_error,
+            100.0 * h.bottom_sigma,
+            h.max_speed,
+            h.p99_speed,
+            h.rms_speed,
+            h.run.wall_seconds,
+            h.run.diverged.as_deref().unwrap_or("ok"),
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `mpslab sensitivity`: the López set-up over its unknowns.
 pub fn sensitivity_command(
     quick: bool,

@@ -27,6 +27,7 @@ pub mod effects;
 pub mod free_surface;
 pub mod pressure;
 pub mod probes;
+pub mod shifting;
 pub mod time_step;
 pub mod viscosity;
 

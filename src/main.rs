@@ -72,6 +72,21 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The hydrostatic tank for the given variants, one table line each (no report).
+    StillWater {
+        /// Variant files.
+        #[arg(required = true)]
+        variants: Vec<PathBuf>,
+        /// Particle spacing in m (default 0.025: 40 layers).
+        #[arg(long, default_value_t = 0.025)]
+        l0: f64,
+        /// Simulated time in s (default 10).
+        #[arg(long, default_value_t = 10.0)]
+        end: f64,
+        /// Start lattice: square or hexagonal.
+        #[arg(long, default_value = "square")]
+        lattice: String,
+    },
     /// Run the classical hydraulic jump (open channel) study and write reports/classical-jump/.
     ClassicalJump {
         /// Two cases at y1/l0 = 5 (minutes) instead of the full study.
@@ -179,6 +194,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             quiet,
         } => cli::compare_command(sweep.as_deref(), shard.as_deref(), !no_report, !quiet),
         Command::Validate { quick, out } => cli::validate_command(quick, out),
+        Command::StillWater {
+            variants,
+            l0,
+            end,
+            lattice,
+        } => cli::still_water_command(&variants, l0, end, &lattice),
         Command::Sensitivity {
             quick,
             out,

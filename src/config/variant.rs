@@ -3,10 +3,12 @@
 
 use crate::choice::{Choice, ChoiceInfo, Param};
 pub use crate::constants::RadiiConfig;
+pub use crate::effects::Stabilisation;
 pub use crate::free_surface::FreeSurfaceConfig;
 pub use crate::kernel::KernelChoice;
 pub use crate::neighbours::NeighbourConfig;
 pub use crate::pressure::{GradientForm, PressureConfig, SourceTerm};
+pub use crate::shifting::ShiftingChoice;
 pub use crate::viscosity::{OnUnstable, ViscosityConfig, WallModel};
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +30,12 @@ pub struct VariantConfig {
     pub pressure: PressureConfig,
     #[serde(default)]
     pub neighbours: NeighbourConfig,
+    /// The model behind a scene's `collision` (default the textbook's).
+    #[serde(default)]
+    pub stabilisation: Stabilisation,
+    /// Particle shifting after the correction (default none).
+    #[serde(default)]
+    pub shifting: ShiftingChoice,
 }
 
 impl Default for VariantConfig {
@@ -41,6 +49,8 @@ impl Default for VariantConfig {
             viscosity: ViscosityConfig::None(Default::default()),
             pressure: PressureConfig::default(),
             neighbours: NeighbourConfig::default(),
+            stabilisation: Stabilisation::default(),
+            shifting: ShiftingChoice::default(),
         }
     }
 }
@@ -72,6 +82,16 @@ impl Choice for VariantConfig {
                 "neighbours",
                 &NeighbourConfig::NODE,
                 "neighbour search (cost only)",
+            ),
+            Param::nested(
+                "stabilisation",
+                &Stabilisation::NODE,
+                "the model behind a scene's `collision` effect",
+            ),
+            Param::nested(
+                "shifting",
+                &ShiftingChoice::NODE,
+                "particle shifting after the correction",
             ),
         ],
     };

@@ -38,8 +38,15 @@ impl Choice for CollisionConfig {
 }
 
 impl EffectChoice for CollisionConfig {
-    fn build(&self, _: &BuildContext) -> Option<Box<dyn Effect>> {
-        Some(Box::new(Collision::new(self.distance, self.restitution)))
+    fn build(&self, ctx: &BuildContext) -> Option<Box<dyn Effect>> {
+        Some(match ctx.stabilisation {
+            super::Stabilisation::Collision(_) => {
+                Box::new(Collision::new(self.distance, self.restitution))
+            }
+            super::Stabilisation::Dynamic(ds) => {
+                Box::new(super::DynamicStabilisation::new(ds.distance))
+            }
+        })
     }
 }
 

@@ -4,6 +4,7 @@
 
 mod collision;
 mod constant_head;
+mod dynamic_stabilisation;
 mod gravity;
 mod open_channel;
 mod open_edges;
@@ -12,6 +13,9 @@ mod viscous;
 
 pub use collision::{Collision, CollisionConfig};
 pub use constant_head::{ConstantHead, ConstantHeadConfig};
+pub use dynamic_stabilisation::{
+    DynamicConfig, DynamicStabilisation, Stabilisation, TextbookCollision,
+};
 pub use gravity::{Gravity, GravityConfig};
 pub use open_channel::{OpenChannelConfig, OpenChannelEffect};
 pub use open_edges::{Edge, OpenEdges, OpenEdgesConfig};
@@ -77,6 +81,8 @@ pub struct BuildContext<'a> {
     pub channel: Option<crate::geometry::OpenChannel>,
     pub particles: &'a Particles,
     pub l0: Real,
+    /// The variant's model behind a scene's `collision`.
+    pub stabilisation: Stabilisation,
 }
 
 /// An effect's parameters, which build the effect (none for `viscosity`,

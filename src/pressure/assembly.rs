@@ -30,7 +30,9 @@ pub struct PressureSystemInfo {
 /// neighbours enter the diagonal only (p = 0 there); dummy particles not at
 /// all. A group of unknowns with no path to the free surface would leave A
 /// singular but for α; as in the textbook code its diagonal is doubled.
-/// A is symmetric, and positive definite by diagonal dominance.
+/// A is symmetric, and positive definite by diagonal dominance. With a rate
+/// source ([`super::source::Source::pressure_memory`]) the compressibility
+/// term is α (p^{k+1} − p^k)/Δt², so α p^k/Δt² joins b.
 pub(super) fn assemble(
     ps: &mut PressureSolve,
     c: &Constants,
@@ -41,6 +43,7 @@ pub(super) fn assemble(
     vel: &[crate::math::Vector],
     start: StartOfStep,
     dt: Real,
+    previous: &[Real],
 ) -> PressureSystemInfo {
     let np = kind.len();
     ps.unknowns
@@ -102,6 +105,14 @@ pub(super) fn assemble(
         dt,
     };
     ps.cfg.source.fill(&input, &mut ps.b);
+    if ps.cfg.source.view().pressure_memory() && alpha > 0.0 {
+        // α (p^{k+1} − p^k)/Δt²: the compression the pressure already holds.
+        let particle = &unk.particle;
+        ps.b.par_iter_mut()
+            .with_min_len(4096)
+            .enumerate()
+            .for_each(|(u, b)| *b += alpha * previous[particle[u] as usize]);
+    }
     PressureSystemInfo {
         unknowns: unk.len(),
         nnz: ps.a.nnz(),

@@ -170,8 +170,9 @@ impl PressureSolve {
         vel: &[crate::math::Vector],
         start: StartOfStep,
         dt: Real,
+        previous: &[Real],
     ) -> PressureSystemInfo {
-        assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt)
+        assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt, previous)
     }
 
     /// Assemble and solve; writes the pressure of every particle (0 on the
@@ -190,7 +191,7 @@ impl PressureSolve {
         pressure: &mut [Real],
     ) -> Result<PressureStats, SolveError> {
         let t0 = Instant::now();
-        let system = assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt);
+        let system = assembly::assemble(self, c, pairs, kind, n, surface, vel, start, dt, pressure);
         // Warm start from the previous pressures of the unknowns.
         let unk = &self.unknowns;
         self.x.resize(unk.len(), 0.0);

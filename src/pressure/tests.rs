@@ -457,6 +457,7 @@ fn higher_order_laplacian_has_the_published_weights() {
         &vel,
         StartOfStep::default(),
         1e-3,
+        &[],
     );
     assert_eq!(ps.a.asymmetry(), 0.0);
     let centre = m * (m / 2) + m / 2;
@@ -501,5 +502,52 @@ fn higher_order_laplacian_has_the_published_weights() {
             .map(|(_, v)| v.abs())
             .sum();
         assert!(ps.a.diag(u) >= off * (1.0 - 1e-12), "row {u}");
+    }
+}
+
+/// A rate source keeps the last pressure in its compressibility term,
+/// α (p^{k+1} − p^k)/Δt²: at rest b is α p^k/Δt²; a number-density source
+/// does not read p^k.
+#[test]
+fn rate_sources_remember_the_last_pressure() {
+    use crate::pressure::source::{Divergence, HigherOrder};
+    let (c, _) = constants();
+    let (pos, kind, pairs, _) = lattice(10, 0.1);
+    let np = pos.len();
+    let mut n = vec![0.0; np];
+    crate::free_surface::number_density(&pairs, &kind, &mut n);
+    let n0 = c.n0();
+    let surface: Vec<bool> = n.iter().map(|&v| v < 0.97 * n0).collect();
+    let vel = vec![[0.0; 2]; np];
+    let previous: Vec<f64> = (0..np).map(|i| 1e3 + i as f64).collect();
+    let (alpha, dt) = (1e-8, 1e-3);
+    for (source, memory) in [
+        (SourceTerm::Divergence(Divergence {}), true),
+        (SourceTerm::Hs(HigherOrder { ecs: false }), true),
+        (SourceTerm::default(), false),
+    ] {
+        let cfg = crate::config::variant::PressureConfig {
+            source,
+            compressibility: alpha,
+            solver: SolverConfig::Cholesky(Default::default()),
+            ..Default::default()
+        };
+        let mut ps = PressureSolve::new(cfg);
+        let at_n0 = vec![n0; np];
+        let start = StartOfStep {
+            n: &at_n0,
+            rate: &vec![0.0; np],
+        };
+        ps.assemble_only(
+            &c, &pairs, &kind, &at_n0, &surface, &vel, start, dt, &previous,
+        );
+        for (u, &i) in ps.unknowns.particle.iter().enumerate() {
+            let want = if memory {
+                alpha / (dt * dt) * previous[i as usize]
+            } else {
+                0.0
+            };
+            approx::assert_relative_eq!(ps.b[u], want, max_relative = 1e-12);
+        }
     }
 }

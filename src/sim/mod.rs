@@ -106,6 +106,7 @@ pub struct Simulation {
     /// them (empty otherwise).
     n_start: Vec<Real>,
     rate_start: Vec<Real>,
+    shifts: Vec<Vector>,
     effects: Vec<Box<dyn Effect>>,
     candidates_valid: bool,
     /// The pair cache matches the current particle order (false after an outflow).
@@ -189,11 +190,13 @@ impl Simulation {
             ),
             n_start: Vec::new(),
             rate_start: Vec::new(),
+            shifts: Vec::new(),
             effects: scene.config.effects.build(&BuildContext {
                 regions: &scene.regions,
                 channel: scene.channel,
                 particles: &scene.particles,
                 l0: scene.config.l0,
+                stabilisation: variant.stabilisation,
             }),
             candidates_valid: false,
             pairs_current: false,
@@ -507,6 +510,26 @@ impl Simulation {
             &mut self.particles.pos,
             &mut self.particles.vel,
         );
+        if !matches!(
+            self.variant.shifting,
+            crate::shifting::ShiftingChoice::None(_)
+        ) {
+            let input = crate::shifting::ShiftInput {
+                pairs: &self.pairs,
+                kind: &self.particles.kind,
+                surface: &self.surface,
+                vel: &self.particles.vel,
+                gradient_coef: self.constants.gradient_coef,
+                l0: self.constants.l0,
+                dt,
+            };
+            crate::shifting::apply(
+                &self.variant.shifting,
+                &input,
+                &mut self.shifts,
+                &mut self.particles.pos,
+            );
+        }
         if self.space.period_x.is_some() {
             let space = self.space;
             self.particles
@@ -610,6 +633,7 @@ impl Simulation {
                 rate: &self.rate_start,
             },
             dt,
+            &self.particles.pressure,
         )
     }
 

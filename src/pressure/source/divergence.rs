@@ -25,6 +25,9 @@ impl Source for Divergence {
         let (pairs, vel, n0, dt) = (input.pairs, input.vel, input.n0, input.dt);
         fill_each(input, b, |i| -velocity_divergence(pairs, vel, n0, i) / dt);
     }
+    fn pressure_memory(&self) -> bool {
+        true
+    }
     fn density_weight(&self) -> Option<Real> {
         None
     }

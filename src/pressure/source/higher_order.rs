@@ -52,6 +52,9 @@ impl Source for HigherOrder {
     fn needs_slopes(&self) -> bool {
         true
     }
+    fn pressure_memory(&self) -> bool {
+        true
+    }
     fn density_weight(&self) -> Option<Real> {
         None
     }

@@ -50,6 +50,14 @@ pub trait Source: Send + Sync {
     fn needs_start_of_step(&self) -> bool {
         false
     }
+    /// Whether the compressibility term keeps the last pressure,
+    /// α (p^{k+1} − p^k)/Δt², the discrete dp/dt = −(1/α) ∇·u. A rate source
+    /// (velocity divergence, HS) has nothing that restores the density, so
+    /// without it α p/Δt² drains the pressure every step and still water
+    /// sinks; a number-density source restores the density itself.
+    fn pressure_memory(&self) -> bool {
+        false
+    }
     /// Whether it reads ∂w/∂r on the pairs.
     fn needs_slopes(&self) -> bool {
         false

@@ -174,7 +174,7 @@ fn error_compensating_source_is_dynamic_and_restoring() {
     let compressed = vec![n0 * 1.02; np];
     let (zero, rising) = (vec![0.0; np], vec![50.0; np]);
     let mut b = vec![0.0; np];
-    let mut fill = |rate: &[f64], ecs: bool, b: &mut [f64]| {
+    let fill = |rate: &[f64], ecs: bool, b: &mut [f64]| {
         let input = SourceInput {
             pairs: &p,
             unknowns: &unk,
