@@ -306,16 +306,24 @@ pub fn still_water_command(
     if !(l0 > 0.0 && end > 0.0) {
         return Err(CliError::Usage("--l0 and --end must be positive".into()));
     }
-    println!("| variant | c (m/s) | mean error | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | wall s | status |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| variant | c (m/s) | mean error | p/p_ref − 1 | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | wall s | status |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for path in variants {
         let v = crate::config::load_variant(path, &[])?;
         let h = crate::studies::validation::hydrostatic::hydrostatic(&v, lattice, l0, end)?;
+        let late: Vec<f64> = h
+            .series
+            .iter()
+            .filter(|s| s.0 >= 0.5 * end)
+            .map(|s| s.1)
+            .collect();
+        let signed = late.iter().sum::<f64>() / late.len().max(1) as f64 - 1.0;
         println!(
-            "| {} | {} | {:.2} % | {:.2} % | {:.4} | {:.4} | {:.4} | {:.0} | {} |",
+            "| {} | {} | {:.2} % | {:+.2} % | {:.2} % | {:.4} | {:.4} | {:.4} | {:.0} | {} |",
             v.name,
             crate::studies::variant_table::sound_speed_cell(&v, 1000.0),
             100.0 * h.bottom_mean_error,
+            100.0 * signed,
             100.0 * h.bottom_sigma,
             h.max_speed,
             h.p99_speed,
@@ -323,6 +331,38 @@ pub fn still_water_command(
             h.run.wall_seconds,
             h.run.diverged.as_deref().unwrap_or("ok"),
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `mpslab wall-pressure`: section 7 of the validation report for some
+/// variants at one spacing, printed.
+pub fn wall_pressure_command(variants: &[PathBuf], l0: f64) -> Result<ExitCode, CliError> {
+    if !(l0 > 0.0) {
+        return Err(CliError::Usage("--l0 must be positive".into()));
+    }
+    println!("| variant | c (m/s) | sensor | peak T (exp.) | peak p (exp.) | plateau (exp.) | RMS | wall s | status |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for path in variants {
+        let v = crate::config::load_variant(path, &[])?;
+        let r = crate::studies::validation::wall_pressure::wall_pressure(&v, l0, None)?;
+        for (s, e) in [(1, r.error1), (3, r.error3)] {
+            println!(
+                "| {} | {} | {s} | {:.2} ({:.2}) | {:.2} ({:.2}) | {:.3} ({:.3}, {:+.0} %) | {:.3} | {:.0} | {} |",
+                v.name,
+                crate::studies::variant_table::sound_speed_cell(&v, 1000.0),
+                e.peak_time,
+                e.peak_time_ref,
+                e.peak,
+                e.peak_ref,
+                e.plateau,
+                e.plateau_ref,
+                100.0 * e.plateau_error(),
+                e.rms,
+                r.run.wall_seconds,
+                r.run.diverged.as_deref().unwrap_or("ok"),
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -87,6 +87,15 @@ enum Command {
         #[arg(long, default_value = "square")]
         lattice: String,
     },
+    /// The Lobovsky dam break's far-wall pressure for the given variants (no report).
+    WallPressure {
+        /// Variant files.
+        #[arg(required = true)]
+        variants: Vec<PathBuf>,
+        /// Particle spacing in m (default H/40 = 0.0075).
+        #[arg(long, default_value_t = 0.0075)]
+        l0: f64,
+    },
     /// Run the classical hydraulic jump (open channel) study and write reports/classical-jump/.
     ClassicalJump {
         /// Two cases at y1/l0 = 5 (minutes) instead of the full study.
@@ -200,6 +209,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             end,
             lattice,
         } => cli::still_water_command(&variants, l0, end, &lattice),
+        Command::WallPressure { variants, l0 } => cli::wall_pressure_command(&variants, l0),
         Command::Sensitivity {
             quick,
             out,

@@ -398,6 +398,7 @@ fn gradient_correction_is_exact_for_linear_fields_on_a_perturbed_lattice() {
             GradientForm::Difference,
             GradientCorrection {
                 enabled,
+                surface: false,
                 ..Default::default()
             },
         );
@@ -418,7 +419,8 @@ fn gradient_correction_is_exact_for_linear_fields_on_a_perturbed_lattice() {
         worst_plain > 0.01,
         "the perturbation should spoil the plain form: {worst_plain}"
     );
-    // The flagged particle and the one-sided corners keep the plain gradient.
+    // The flagged particle (`surface = false`) and the one-sided corners
+    // keep the plain gradient.
     let i = m * 7 + 7;
     assert_eq!(v[i], plain[i]);
     assert_eq!(v[0], plain[0]);

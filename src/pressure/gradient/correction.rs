@@ -9,11 +9,12 @@ use serde::{Deserialize, Serialize};
 /// C_i = (Σ_j w_ij r_ij ⊗ r_ij/|r_ij|²)⁻¹, which makes the difference form
 /// exact for linear fields on any particle arrangement.
 ///
-/// Where the neighbourhood is one-sided the matrix is near singular and its
-/// inverse amplifies noise: a particle on the free surface, or whose
-/// normalised moment matrix (d/n⁰) Σ w r⊗r/r² has its smaller eigenvalue
-/// below `floor` (1 on the full ideal lattice; about ½ at a plane free
-/// surface, less in a thin jet), keeps the uncorrected d/n⁰.
+/// Where the neighbourhood is thin the matrix is near singular and its
+/// inverse amplifies noise: a particle whose normalised moment matrix
+/// (d/n⁰) Σ w r⊗r/r² has its smaller eigenvalue below `floor` (1 on the full
+/// ideal lattice; about ½ at a plane free surface, less at a corner or in a
+/// thin jet), or a free-surface particle when `surface` is false, keeps the
+/// uncorrected d/n⁰.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GradientCorrection {
@@ -22,6 +23,9 @@ pub struct GradientCorrection {
     /// Smallest eigenvalue of the normalised moment matrix below which the
     /// uncorrected gradient is kept.
     pub floor: Real,
+    /// Correct free-surface particles too (their one-sided neighbourhood
+    /// halves the uncorrected gradient; the floor still guards them).
+    pub surface: bool,
 }
 
 impl Default for GradientCorrection {
@@ -29,6 +33,7 @@ impl Default for GradientCorrection {
         Self {
             enabled: false,
             floor: 0.6,
+            surface: false,
         }
     }
 }
@@ -44,8 +49,9 @@ impl Choice for GradientCorrection {
                 "floor",
                 "",
                 Range::Open(0.0, 1.0),
-                "smallest eigenvalue of (d/n⁰) Σ w r⊗r/r² (1 on the ideal lattice) below which the uncorrected gradient is kept",
+                "smallest eigenvalue of (d/n⁰) Σ w r⊗r/r² (1 on the ideal lattice, about ½ at a plane surface) below which the uncorrected gradient is kept",
             ),
+            Param::value("surface", "correct free-surface particles too (the floor still guards them)"),
         ],
     };
 }
@@ -62,7 +68,7 @@ impl GradientCorrection {
         coef: Real,
         i: usize,
     ) -> Option<[Real; 4]> {
-        if on_surface {
+        if on_surface && !self.surface {
             return None;
         }
         let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);

@@ -14,6 +14,7 @@ pub mod reference;
 pub mod report;
 mod section;
 pub mod viscous;
+pub mod wall_pressure;
 
 pub use bore::{bore, Bore, BoreMeasure};
 pub use case::{build, fluid_inside_walls, stability_run, RunInfo};

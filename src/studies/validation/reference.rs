@@ -13,6 +13,27 @@ use crate::math::Real;
 const MM: &str = include_str!("data/martin_moyce1952_dam_break.csv");
 const KO_EXP: &str = include_str!("data/koshizuka_oka1996_dam_break_experiment.csv");
 const KO_MPS: &str = include_str!("data/koshizuka_oka1996_dam_break_mps.csv");
+const LOBOVSKY: &str = include_str!("data/lobovsky2014_dam_break_pressure.csv");
+
+/// (T = t √(g/H), p/(ρgH)) of Lobovsky et al.'s (2014) far-wall sensor
+/// `sensor` (1: 3 mm, 3: 30 mm above the floor), H = 0.3 m, in time order.
+pub fn lobovsky_pressure(sensor: u32) -> Vec<(Real, Real)> {
+    let mut v: Vec<(Real, Real)> = LOBOVSKY
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f.first()?.trim().parse::<u32>().ok()? == sensor).then(|| {
+                Some((
+                    f.get(1)?.trim().parse().ok()?,
+                    f.get(2)?.trim().parse().ok()?,
+                ))
+            })?
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v
+}
 
 /// (T, Z) of Martin & Moyce's surge front.
 pub fn martin_moyce_front() -> Vec<(Real, Real)> {
@@ -67,5 +88,9 @@ mod tests {
         assert_eq!(koshizuka_oka_experiment().len(), 9);
         assert_eq!(koshizuka_oka_mps().len(), 18);
         assert_eq!(martin_moyce_front()[0], (0.41, 1.11));
+        let s1 = lobovsky_pressure(1);
+        let s3 = lobovsky_pressure(3);
+        assert!(s1.len() > 50 && s3.len() > 50, "{} {}", s1.len(), s3.len());
+        assert_eq!(s1[0], (0.081, 0.023));
     }
 }

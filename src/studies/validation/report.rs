@@ -3,7 +3,7 @@
 
 use super::section::Ctx;
 pub use super::section::Depth;
-use super::{bore, convergence, dam_break, hard_cases, hydrostatic, viscous};
+use super::{bore, convergence, dam_break, hard_cases, hydrostatic, viscous, wall_pressure};
 use crate::config::{self, VariantConfig};
 use crate::studies::StudyError;
 use std::fmt::Write as _;
@@ -64,6 +64,7 @@ pub fn run(out: &Path, depth: Depth, log: &mut dyn FnMut(&str)) -> Result<(), St
     convergence::section(&ctx, &mut md, log, &hydro, &dams)?;
     hard_cases::section(&ctx, &mut md, log)?;
     bore::section(&ctx, &mut md, log)?;
+    wall_pressure::section(&ctx, &mut md, log)?;
     std::fs::write(out.join("README.md"), md).map_err(|e| StudyError::io(out, e))?;
     Ok(())
 }

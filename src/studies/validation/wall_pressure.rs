@@ -1,0 +1,357 @@
+//! Dam-break pressure on the far wall against Lobovsky et al. (2014):
+//! sensors 1 (3 mm) and 3 (30 mm above the floor), H = 0.3 m, in
+//! T = t √(g/H) and p/(ρgH).
+//!
+//! **Measurement.** The pressure at a sensor is the scene's `pressure`
+//! probe: the kernel-weighted mean of the fluid particles within the
+//! number-density radius of the sensor (no water there reads 0), sampled
+//! every 2 ms. Compared, per sensor (the reference README's advice, since
+//! the sensors are 8 mm across and the impact lasts a few ms):
+//!
+//! - the first-peak time: the time of the largest pressure before T = 3.5
+//!   (the impact), against the experiment's;
+//! - the plateau: the mean over 4 ≤ T ≤ 5.5, against the experiment's;
+//! - the RMS over the experiment's points of the difference between a
+//!   running mean of the simulation over ΔT = 0.2 and the experiment.
+
+use super::case::{build, run_case, RunInfo};
+use super::reference::lobovsky_pressure;
+use super::section::{colour, mark, status, Ctx, Depth};
+use crate::config::VariantConfig;
+use crate::math::{Real, STANDARD_GRAVITY};
+use crate::observe::{ObserveError, Observer};
+use crate::probes::ProbeConfig;
+use crate::report::plot::{self, Line, Markers, Shape};
+use crate::sim::Simulation;
+use crate::studies::StudyError;
+use plotters::style::RGBColor;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The impact window for the first peak, the plateau window, the running-mean width (all in T).
+pub const PEAK_BEFORE: Real = 3.5;
+pub const PLATEAU: (Real, Real) = (4.0, 5.5);
+pub const RUNNING_MEAN: Real = 0.2;
+
+/// One sensor against the experiment.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct SensorError {
+    /// First-peak time, simulated and measured (T).
+    pub peak_time: Real,
+    pub peak_time_ref: Real,
+    /// First-peak value, simulated and measured (p/(ρgH)).
+    pub peak: Real,
+    pub peak_ref: Real,
+    /// Plateau mean, simulated and measured.
+    pub plateau: Real,
+    pub plateau_ref: Real,
+    /// RMS of (running mean of the simulation − experiment), p/(ρgH).
+    pub rms: Real,
+    pub points: usize,
+}
+
+impl SensorError {
+    pub fn plateau_error(&self) -> Real {
+        (self.plateau - self.plateau_ref) / self.plateau_ref
+    }
+    /// Targets of the issue: peak time within 0.1, plateau within 10 %, RMS ≤ 0.15.
+    pub fn meets(&self) -> [bool; 3] {
+        [
+            (self.peak_time - self.peak_time_ref).abs() <= 0.1,
+            self.plateau_error().abs() <= 0.10,
+            self.rms <= 0.15,
+        ]
+    }
+}
+
+fn first_peak(s: &[(Real, Real)]) -> (Real, Real) {
+    s.iter()
+        .filter(|p| p.0 < PEAK_BEFORE)
+        .fold((Real::NAN, Real::NEG_INFINITY), |m, p| {
+            if p.1 > m.1 {
+                *p
+            } else {
+                m
+            }
+        })
+}
+
+fn window_mean(s: &[(Real, Real)], lo: Real, hi: Real) -> Real {
+    let w: Vec<Real> = s
+        .iter()
+        .filter(|p| p.0 >= lo && p.0 <= hi)
+        .map(|p| p.1)
+        .collect();
+    w.iter().sum::<Real>() / w.len().max(1) as Real
+}
+
+/// Compare a simulated series (T, p/(ρgH)) with a measured one.
+pub fn compare(sim: &[(Real, Real)], reference: &[(Real, Real)]) -> SensorError {
+    let (peak_time, peak) = first_peak(sim);
+    let (peak_time_ref, peak_ref) = first_peak(reference);
+    let t_end = sim.last().map_or(0.0, |s| s.0);
+    let diffs: Vec<Real> = reference
+        .iter()
+        .filter(|r| r.0 + 0.5 * RUNNING_MEAN <= t_end)
+        .map(|r| window_mean(sim, r.0 - 0.5 * RUNNING_MEAN, r.0 + 0.5 * RUNNING_MEAN) - r.1)
+        .collect();
+    SensorError {
+        peak_time,
+        peak_time_ref,
+        peak,
+        peak_ref,
+        plateau: window_mean(sim, PLATEAU.0, PLATEAU.1),
+        plateau_ref: window_mean(reference, PLATEAU.0, PLATEAU.1),
+        rms: (diffs.iter().map(|d| d * d).sum::<Real>() / diffs.len().max(1) as Real).sqrt(),
+        points: diffs.len(),
+    }
+}
+
+/// A run of the Lobovsky scene: both sensors' series and their errors.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct WallPressure {
+    pub run: RunInfo,
+    pub sensor1: Vec<(Real, Real)>,
+    pub sensor3: Vec<(Real, Real)>,
+    pub error1: SensorError,
+    pub error3: SensorError,
+}
+
+struct SensorWatch {
+    probes: Vec<ProbeConfig>,
+    t_scale: Real,
+    p_scale: Real,
+    series: [Vec<(Real, Real)>; 2],
+}
+
+impl Observer for SensorWatch {
+    fn interval(&self) -> Option<f64> {
+        Some(0.002)
+    }
+    fn observe(&mut self, sim: &Simulation) -> Result<(), ObserveError> {
+        let samples = crate::probes::sample(&sim.probe_input(&[]), &self.probes);
+        for (k, s) in samples.iter().take(2).enumerate() {
+            let p = if s.value.is_finite() { s.value } else { 0.0 };
+            self.series[k].push((sim.time * self.t_scale, p * self.p_scale));
+        }
+        Ok(())
+    }
+}
+
+/// Run `scenes/lobovsky.toml` with `variant` at spacing `l0`.
+pub fn wall_pressure(
+    variant: &VariantConfig,
+    l0: Real,
+    end_time: Option<Real>,
+) -> Result<WallPressure, StudyError> {
+    let mut sets = vec![format!("l0={l0}")];
+    if let Some(t) = end_time {
+        sets.push(format!("end_time={t}"));
+    }
+    let scene = build("lobovsky", &sets)?;
+    let h = 0.3;
+    let rho = scene.config.fluid.density;
+    let probes: Vec<ProbeConfig> = scene
+        .config
+        .probes
+        .iter()
+        .filter(|p| matches!(p, ProbeConfig::Pressure(_)))
+        .cloned()
+        .collect();
+    let mut w = SensorWatch {
+        probes,
+        t_scale: (STANDARD_GRAVITY / h).sqrt(),
+        p_scale: 1.0 / (rho * STANDARD_GRAVITY * h),
+        series: [Vec::new(), Vec::new()],
+    };
+    let (_, run) = run_case(&scene, variant, &mut [&mut w], 0.01)?;
+    let [s1, s3] = w.series;
+    Ok(WallPressure {
+        run,
+        error1: compare(&s1, &lobovsky_pressure(1)),
+        error3: compare(&s3, &lobovsky_pressure(3)),
+        sensor1: s1,
+        sensor3: s3,
+    })
+}
+
+/// Section 7 of the report: every variant at three spacings.
+pub(super) fn section(
+    ctx: &Ctx,
+    md: &mut String,
+    log: &mut dyn FnMut(&str),
+) -> Result<(), StudyError> {
+    let (out, depth, vs) = (ctx.out, ctx.depth, ctx.vs);
+    let (l0s, end): (Vec<Real>, Option<Real>) = match depth {
+        Depth::Quick => (vec![0.3 / 20.0], Some(0.8)),
+        Depth::Full => (vec![0.3 / 20.0, 0.3 / 30.0, 0.3 / 40.0], None),
+    };
+    let _ = writeln!(
+        md,
+        "## 7. Dam-break pressure on the far wall (Lobovsky et al. 2014)\n"
+    );
+    let _ = writeln!(
+        md,
+        "`scenes/lobovsky.toml`: H = 0.3 m, a column 2H long in a tank 1.61 m long, in 2-D (the experiment is a \
+         3-D tank 0.15 m wide), the box open at the top. Sensors 1 (3 mm) and 3 (30 mm above the floor) on the far \
+         wall, read as the kernel-weighted mean pressure of the fluid within the number-density radius, every 2 ms. \
+         Against the experiment as digitised in PySPH (`../shared/reference/`): the first-peak time (largest \
+         pressure before T = {PEAK_BEFORE}, T = t √(g/H)), the plateau (mean over {} ≤ T ≤ {}) and the RMS of a \
+         running mean of ΔT = {RUNNING_MEAN} against the experiment's points, p/(ρgH). Targets for the best \
+         variant at the finest spacing: peak time within 0.1, plateau within 10 % at both sensors, RMS ≤ 0.15 \
+         (✓/✗ in that order).\n",
+        PLATEAU.0, PLATEAU.1
+    );
+    let _ = writeln!(
+        md,
+        "| variant | l0 (m) | H/l0 | sensor 1 peak T (exp.) | peak p (exp.) | plateau (exp.) | RMS | targets | sensor 3 peak T (exp.) | peak p (exp.) | plateau (exp.) | RMS | targets | removed | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut csv = String::from("variant,l0,sensor,peak_time,peak_time_ref,peak,peak_ref,plateau,plateau_ref,plateau_error,rms,wall_seconds,diverged\n");
+    let mut finest: Vec<(String, WallPressure)> = Vec::new();
+    for (_, v) in vs.iter() {
+        for &l0 in &l0s {
+            log(&format!("lobovsky {} l0 = {l0:.5}", v.name));
+            let r = wall_pressure(v, l0, end)?;
+            let cell = |e: &SensorError| {
+                let m = e.meets();
+                format!(
+                    "{:.2} ({:.2}) | {:.2} ({:.2}) | {:.3} ({:.3}, {:+.0} %) | {:.3} | {}{}{}",
+                    e.peak_time,
+                    e.peak_time_ref,
+                    e.peak,
+                    e.peak_ref,
+                    e.plateau,
+                    e.plateau_ref,
+                    100.0 * e.plateau_error(),
+                    e.rms,
+                    mark(m[0]),
+                    mark(m[1]),
+                    mark(m[2])
+                )
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {:.4} | {:.0} | {} | {} | {} | {:.0} | {} |",
+                v.name,
+                l0,
+                0.3 / l0,
+                cell(&r.error1),
+                cell(&r.error3),
+                r.run.removed,
+                r.run.wall_seconds,
+                status(&r.run)
+            );
+            for (s, e) in [(1, &r.error1), (3, &r.error3)] {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
+                    v.name,
+                    l0,
+                    s,
+                    e.peak_time,
+                    e.peak_time_ref,
+                    e.peak,
+                    e.peak_ref,
+                    e.plateau,
+                    e.plateau_ref,
+                    e.plateau_error(),
+                    e.rms,
+                    r.run.wall_seconds,
+                    r.run.diverged.is_some()
+                );
+            }
+            if Some(&l0) == l0s.last() {
+                finest.push((v.name.clone(), r));
+            }
+        }
+    }
+    let _ = writeln!(md);
+    std::fs::write(out.join("wall_pressure.csv"), csv).map_err(|e| StudyError::io(out, e))?;
+    for (sensor, file) in [
+        (1u32, "wall_pressure_sensor1.svg"),
+        (3, "wall_pressure_sensor3.svg"),
+    ] {
+        let reference = lobovsky_pressure(sensor);
+        let mut lines: Vec<Line> = Vec::new();
+        for (k, (name, r)) in finest.iter().enumerate() {
+            let s = if sensor == 1 { &r.sensor1 } else { &r.sensor3 };
+            // The running mean the RMS uses, at the samples.
+            let smooth: Vec<(Real, Real)> = s
+                .iter()
+                .map(|p| {
+                    (
+                        p.0,
+                        window_mean(s, p.0 - 0.5 * RUNNING_MEAN, p.0 + 0.5 * RUNNING_MEAN),
+                    )
+                })
+                .collect();
+            lines.push(Line {
+                label: name.clone(),
+                points: smooth,
+                colour: colour(k),
+                markers: false,
+            });
+        }
+        let path = out.join(file);
+        plot::chart(
+            &path,
+            &format!(
+                "Far-wall pressure, sensor {sensor} (running mean ΔT = {RUNNING_MEAN}), finest l0"
+            ),
+            "T = t √(g/H)",
+            "p / (ρ g H)",
+            &lines,
+            &[Markers {
+                label: "Lobovsky et al. 2014".into(),
+                points: reference,
+                colour: RGBColor(0, 0, 0),
+                shape: Shape::Circle,
+            }],
+        )?;
+        let _ = writeln!(md, "![sensor {sensor}]({file})\n");
+    }
+    let _ = writeln!(md, "Per-run figures: `wall_pressure.csv`.\n");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The measurement reads the experiment as itself (zero error) and a
+    /// copy delayed by 0.05 in T and raised by 10 % as that.
+    #[test]
+    fn sensor_measure_reads_shifts_and_offsets() {
+        let reference = lobovsky_pressure(1);
+        // A densely sampled copy of the experiment (piecewise linear).
+        let dense: Vec<(Real, Real)> = (0..3500)
+            .map(|k| {
+                let t = k as Real * 0.002;
+                (t, interp(&reference, t))
+            })
+            .collect();
+        let e = compare(&dense, &reference);
+        assert!((e.peak_time - e.peak_time_ref).abs() < 0.01, "{e:?}");
+        assert!(e.plateau_error().abs() < 0.01, "{e:?}");
+        let moved: Vec<(Real, Real)> = dense.iter().map(|p| (p.0 + 0.05, 1.1 * p.1)).collect();
+        let e = compare(&moved, &reference);
+        assert!((e.peak_time - e.peak_time_ref - 0.05).abs() < 0.01, "{e:?}");
+        assert!((e.plateau_error() - 0.10).abs() < 0.02, "{e:?}");
+        assert!(e.meets()[0]);
+    }
+
+    fn interp(s: &[(Real, Real)], t: Real) -> Real {
+        match s.iter().position(|p| p.0 >= t) {
+            None => s.last().map_or(0.0, |p| p.1),
+            Some(0) => s[0].1,
+            Some(k) => {
+                let (a, b) = (s[k - 1], s[k]);
+                if b.0 == a.0 {
+                    b.1
+                } else {
+                    a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+                }
+            }
+        }
+    }
+}
