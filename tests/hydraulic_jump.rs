@@ -72,6 +72,52 @@ fn scene_counts_walls_and_opening() {
     }
 }
 
+/// The jump geometry on the hexagonal lattice: the fluid fills the same
+/// areas at 2/√3 the square lattice's density (rows (√3/2) l0 apart), within
+/// the boundary rows' rounding; no fluid nearer than l0 to a wall; a short
+/// coarse run completes.
+#[test]
+fn jump_geometry_starts_on_the_hexagonal_lattice() {
+    let l0: f64 = 0.2;
+    let sq = Scene::build(&jump_scene(&[&format!("l0={l0}")])).unwrap();
+    let hex = Scene::build(&jump_scene(&[
+        &format!("l0={l0}"),
+        "geometry.lattice=hexagonal",
+        "end_time=0.5",
+    ]))
+    .unwrap();
+    let (ns, nh) = (
+        sq.particles.count(Kind::Fluid) as f64,
+        hex.particles.count(Kind::Fluid) as f64,
+    );
+    let density = 2.0 / 3f64.sqrt();
+    assert!((nh / ns / density - 1.0).abs() < 0.03, "{nh} vs {ns}");
+    let p = &hex.particles;
+    let solid: Vec<[f64; 2]> = (0..p.len())
+        .filter(|&i| p.kind[i] != Kind::Fluid)
+        .map(|i| p.pos[i])
+        .collect();
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let r = p.pos[i];
+        let near = solid
+            .iter()
+            .map(|q| ((q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2)).sqrt())
+            .fold(f64::MAX, f64::min);
+        assert!(near > 0.999 * l0, "fluid at {r:?} is {near} from a wall");
+    }
+    let v = variant_file(&format!("{ROOT}/variants/fast.toml"), &[]);
+    let r = run::run(
+        &hex,
+        "hydraulic_jump.toml",
+        &v,
+        "fast.toml",
+        &RunOptions::default(),
+        &mut [],
+    )
+    .unwrap();
+    assert!(r.record.diverged.is_none(), "{:?}", r.record.diverged);
+}
+
 /// Guards the physics of a short coarse run (h0 = 10 m, l0 = 0.2 m, 2.5 s):
 /// the jet under the gate contracts to about Cc·a = 0.61 m (tolerance one
 /// particle spacing either way: depths are resolved to about l0), the depth

@@ -28,8 +28,10 @@ mod render;
 fn main() {
     // `cargo bench` passes `--bench`; a filter argument selects nothing here.
     std::fs::create_dir_all(common::out_dir()).unwrap();
-    if std::env::var("MPSLAB_PERF").as_deref() != Ok("render") {
-        measure::measure();
+    match std::env::var("MPSLAB_PERF").as_deref() {
+        Ok("render") => {}
+        Ok("options") => measure::measure_options(),
+        _ => measure::measure(),
     }
     render::render();
     eprintln!("wrote {}", common::out_dir().join("README.md").display());

@@ -41,8 +41,122 @@ pub fn measure() {
     let built = Scene::build(&scene(10.0, 0.1)).unwrap();
     let ck = two.install(|| state(&built, 1.5));
     ablation(&two, &one, &built, &ck);
+    options(&two, &built, &ck);
     scaling(&two, &one, &built, &ck);
     write("measured_revision.txt", mpslab::run::record::GIT_REVISION);
+}
+
+/// Only the cost of the accuracy options (`MPSLAB_PERF=options`).
+pub fn measure_options() {
+    let two = pool(2);
+    eprintln!("target workload h0 = 10, l0 = 0.1");
+    let built = Scene::build(&scene(10.0, 0.1)).unwrap();
+    let ck = two.install(|| state(&built, 1.5));
+    options(&two, &built, &ck);
+}
+
+/// The accuracy options of the modern-MPS axes, each on `fast`, and the
+/// variants built from them: (label, variant, overrides).
+fn option_configs() -> Vec<(&'static str, &'static str, Vec<&'static str>)> {
+    vec![
+        ("fast (as shipped)", "fast", vec![]),
+        (
+            "source: velocity divergence",
+            "fast",
+            vec!["pressure.source={kind=\"divergence\"}"],
+        ),
+        (
+            "source: mixed (Tanaka & Masunaga) γ 0.01",
+            "fast",
+            vec!["pressure.source={kind=\"mixed\",gamma=0.01}"],
+        ),
+        ("source: HS", "fast", vec!["pressure.source={kind=\"hs\"}"]),
+        (
+            "source: HS + ECS",
+            "fast",
+            vec!["pressure.source={kind=\"hs\",ecs=true}"],
+        ),
+        (
+            "gradient: symmetric",
+            "fast",
+            vec!["pressure.gradient=\"symmetric\""],
+        ),
+        ("gradient: CMPS", "fast", vec!["pressure.gradient=\"cmps\""]),
+        (
+            "gradient correction GC",
+            "fast",
+            vec!["pressure.gradient_correction={enabled=true}"],
+        ),
+        (
+            "Laplacian: HL",
+            "fast",
+            vec!["pressure.laplacian=\"higher_order\""],
+        ),
+        (
+            "stabilisation: DS",
+            "fast",
+            vec!["stabilisation={kind=\"dynamic\"}"],
+        ),
+        (
+            "shifting: Fickian",
+            "fast",
+            vec!["shifting={kind=\"fickian\"}"],
+        ),
+        ("khayyer_gotoh", "khayyer_gotoh", vec![]),
+        ("tanaka_masunaga", "tanaka_masunaga", vec![]),
+        ("hs_symmetric_gc", "hs_symmetric_gc", vec![]),
+    ]
+}
+
+/// Each option's step time over `fast`'s on the same state, interleaved in
+/// rounds (the ratio per round, then the median), with its iterations:
+/// what each accuracy option costs per step.
+fn options(two: &rayon::ThreadPool, built: &Scene, ck: &mpslab::io::checkpoint::Checkpoint) {
+    let n = ck.particles.len();
+    let configs = option_configs();
+    let (rounds, steps) = (5, 30);
+    let mut results: Vec<Vec<StepCost>> = configs.iter().map(|_| Vec::new()).collect();
+    for r in 0..rounds {
+        for (k, (label, name, sets)) in configs.iter().enumerate() {
+            eprintln!("  round {r}: {label}");
+            let v = variant(name, sets);
+            results[k].push(time_steps(two, built, ck, &v, steps).unwrap_or_else(|e| {
+                eprintln!("    {label} diverged: {e}");
+                StepCost {
+                    median_ms: f64::NAN,
+                    stages: Vec::new(),
+                    iterations: f64::NAN,
+                }
+            }));
+        }
+    }
+    let mut csv = String::from("option,variant,overrides,threads,particles,median_ms,ratio_to_fast,pressure_iterations,solve_ms,revision\n");
+    for (k, (label, name, sets)) in configs.iter().enumerate() {
+        let ms = median(results[k].iter().map(|c| c.median_ms).collect());
+        let ratio = median(
+            (0..rounds)
+                .map(|r| results[k][r].median_ms / results[0][r].median_ms)
+                .collect(),
+        );
+        let it = results[k].iter().map(|c| c.iterations).sum::<f64>() / rounds as f64;
+        let solve = results[k]
+            .iter()
+            .map(|c| {
+                c.stages
+                    .iter()
+                    .find(|x| x.0 == "linear_solve")
+                    .map_or(0.0, |x| x.1)
+            })
+            .sum::<f64>()
+            / rounds as f64;
+        let _ = writeln!(
+            csv,
+            "{label},{name},{},2,{n},{ms:.3},{ratio:.3},{it:.1},{solve:.3},{}",
+            sets.join(" ").replace(',', ";"),
+            mpslab::run::record::GIT_REVISION
+        );
+    }
+    write("options.csv", &csv);
 }
 
 /// Each stage of a step on its own, and each viscosity scheme (every

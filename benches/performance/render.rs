@@ -66,6 +66,7 @@ pub fn render() {
     study(&mut md);
     scaling(&mut md, &d);
     ablation(&mut md, &d);
+    options(&mut md);
     stages(&mut md, &d, &sizes);
     solvers(&mut md, &d, &sizes);
     steps(&mut md, &d, &sizes);
@@ -208,6 +209,51 @@ fn ablation(md: &mut String, d: &Data) {
                 format!("`{}`", r[2].replace(';', ","))
             },
             r[3],
+            f(&r[5]),
+            f(&r[6]),
+            f(&r[7]),
+            f(&r[8])
+        );
+    }
+}
+
+/// The cost of each accuracy option (`options.csv`, measured on its own
+/// with `MPSLAB_PERF=options` or with the rest).
+fn options(md: &mut String) {
+    let path = out_dir().join("options.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return;
+    };
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let rev = rows.first().map_or("?".to_string(), |r| r[9].clone());
+    let _ = writeln!(
+        md,
+        "\n## What each accuracy option costs per step (same state, interleaved rounds)\n"
+    );
+    let _ = writeln!(
+        md,
+        "Each option of the modern-MPS axes is switched on in `fast` (and the variants built from them run as \
+         shipped), 30 steps from the ablation's state ({} particles, 2 threads), 5 interleaved rounds; × fast is the \
+         median over rounds of the step time over `fast`'s in the same round. A source or a gradient changes the \
+         physics, so its iterations change too: the ratio is the cost of the option with its effect on the solve. \
+         Measured at revision {rev} (`MPSLAB_PERF=options cargo bench --bench performance`).\n",
+        rows.first().map_or("?".to_string(), |r| r[4].clone())
+    );
+    let _ = writeln!(md, "| option | overrides | median step (ms) | × fast | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|");
+    for r in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} |",
+            r[0],
+            if r[2].is_empty() {
+                "–".into()
+            } else {
+                format!("`{}`", r[2].replace(';', ","))
+            },
             f(&r[5]),
             f(&r[6]),
             f(&r[7]),

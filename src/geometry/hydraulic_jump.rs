@@ -37,6 +37,8 @@ pub struct HydraulicJumpGeometry {
     pub freeboard: Real,
     /// x of the opening in López's tables' frame (an inference, see the reference README). Default 60.
     pub opening_x_in_lopez_frame: Real,
+    /// Arrangement of the initial particles. Default `square`.
+    pub lattice: Lattice,
     /// Wall-particle layers. Default 2.
     pub wall_layers: u32,
     /// Dummy-particle layers. Default 2.
@@ -57,6 +59,7 @@ impl Default for HydraulicJumpGeometry {
             tailwater_depth: 1.0,
             freeboard: 1.0,
             opening_x_in_lopez_frame: 60.0,
+            lattice: Lattice::Square,
             wall_layers: 2,
             dummy_layers: 2,
         }
@@ -84,6 +87,7 @@ impl Choice for HydraulicJumpGeometry {
             Param::number("tailwater_depth", "m", Range::NonNegative, "initial still water between the gate and the weir, at most weir_height"),
             length("freeboard", "height of the reservoir walls and gate above h0"),
             Param::number("opening_x_in_lopez_frame", "m", Range::Finite, "x of the opening in López's tables' frame (an inference)"),
+            Param::nested("lattice", &Lattice::NODE, "arrangement of the initial particles"),
             Param::number("wall_layers", "", Range::AtLeast(1.0), "wall-particle layers"),
             Param::number("dummy_layers", "", Range::NonNegative, "dummy-particle layers"),
         ],
@@ -232,7 +236,7 @@ impl HydraulicJumpGeometry {
                 max: [lay.apron_end + 1.0, top + 2.0 * self.h0.max(5.0)],
             },
             periodic_x: false,
-            lattice: Lattice::Square,
+            lattice: self.lattice,
             fluid,
             wall,
             wall_layers: self.wall_layers,

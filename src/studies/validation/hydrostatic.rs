@@ -246,14 +246,14 @@ pub(super) fn section(
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<(String, Hydrostatic)>, StudyError> {
     let (out, depth, vs) = (ctx.out, ctx.depth, ctx.vs);
-    let (h_l0s, h_end): (Vec<Real>, Real) = match depth {
-        Depth::Quick => (vec![0.1], 2.0),
-        Depth::Full => (vec![0.05, 0.0333, 0.025], 4.0),
+    let (h_l0s, h_end, h_long): (Vec<Real>, Real, Real) = match depth {
+        Depth::Quick => (vec![0.1], 2.0, 2.0),
+        Depth::Full => (vec![0.05, 0.0333, 0.025], 4.0, 10.0),
     };
     let _ = writeln!(md, "## 1. Hydrostatic tank\n");
     let _ = writeln!(
         md,
-        "Still water, depth H = 1 m in a 1 m wide tank (`scenes/hydrostatic.toml`), gravity only, {h_end} s, every \
+        "Still water, depth H = 1 m in a 1 m wide tank (`scenes/hydrostatic.toml`), gravity only, {h_end} s ({h_long} s at the finest spacing), every \
          variant with its particles started on each lattice (`geometry.lattice`): the square lattice of the MPS \
          convention and the hexagonal one, whose rows sit in each other's hollows (walls on the same lattice, n⁰ and \
          λ summed over it). Reference p = ρ g (H_eff − y), H_eff the initial top row's height (H − l0/2 on the square \
@@ -262,7 +262,7 @@ pub(super) fn section(
          √(gH) (with, to tell a few fast particles from a moving bulk, the largest 99th percentile of one snapshot's \
          speeds, the time-mean RMS speed, and where the fastest particle was: distance to the nearer side wall and depth \
          below the initial surface, in l0), and the standard deviation of the free-surface height at the end (in l0). Targets for the best variant: \
-         mean error ≤ 2 %, σ ≤ 10 %, max |u|/√(gH) ≤ 1e-2.\n"
+         mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the finest spacing runs {h_long} s, the others {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
     );
     let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut hcsv = String::from(
@@ -279,16 +279,21 @@ pub(super) fn section(
                 v.name,
                 lattice.name()
             ));
-            let h = hydrostatic(v, lattice, l0, h_end)?;
+            let end = if Some(&l0) == h_l0s.last() {
+                h_long
+            } else {
+                h_end
+            };
+            let h = hydrostatic(v, lattice, l0, end)?;
             let ok = h.run.diverged.is_none()
-                && h.bottom_mean_error <= 0.02
-                && h.bottom_sigma <= 0.10
-                && h.max_speed <= 1e-2;
+                && h.bottom_mean_error <= 0.01
+                && h.bottom_sigma <= 0.02
+                && h.max_speed <= 0.02;
             let t = format!(
                 "{}{}{}",
-                mark(h.bottom_mean_error <= 0.02),
-                mark(h.bottom_sigma <= 0.10),
-                mark(h.max_speed <= 1e-2)
+                mark(h.bottom_mean_error <= 0.01),
+                mark(h.bottom_sigma <= 0.02),
+                mark(h.max_speed <= 0.02)
             );
             if h.run.diverged.is_some() {
                 // The measuring window (second half) may not have been reached: no figures.
