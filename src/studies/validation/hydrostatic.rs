@@ -253,7 +253,7 @@ pub(super) fn section(
     let _ = writeln!(md, "## 1. Hydrostatic tank\n");
     let _ = writeln!(
         md,
-        "Still water, depth H = 1 m in a 1 m wide tank (`scenes/hydrostatic.toml`), gravity only, {h_end} s ({h_long} s at the finest spacing), every \
+        "Still water, depth H = 1 m in a 1 m wide tank (`scenes/hydrostatic.toml`), gravity only, {h_end} s ({h_long} s on the square lattice's finest spacing), every \
          variant with its particles started on each lattice (`geometry.lattice`): the square lattice of the MPS \
          convention and the hexagonal one, whose rows sit in each other's hollows (walls on the same lattice, n⁰ and \
          λ summed over it). Reference p = ρ g (H_eff − y), H_eff the initial top row's height (H − l0/2 on the square \
@@ -262,7 +262,7 @@ pub(super) fn section(
          √(gH) (with, to tell a few fast particles from a moving bulk, the largest 99th percentile of one snapshot's \
          speeds, the time-mean RMS speed, and where the fastest particle was: distance to the nearer side wall and depth \
          below the initial surface, in l0), and the standard deviation of the free-surface height at the end (in l0). Targets for the best variant: \
-         mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the finest spacing runs {h_long} s, the others {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
+         mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the square lattice's finest spacing runs {h_long} s, every other row {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
     );
     let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut hcsv = String::from(
@@ -279,7 +279,9 @@ pub(super) fn section(
                 v.name,
                 lattice.name()
             ));
-            let end = if Some(&l0) == h_l0s.last() {
+            // The targets' 10 s on the square lattice's finest spacing; the
+            // hexagonal rows keep the shorter run (they are for comparison).
+            let end = if Some(&l0) == h_l0s.last() && lattice == Lattice::Square {
                 h_long
             } else {
                 h_end
