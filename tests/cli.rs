@@ -63,7 +63,7 @@ fn check_prints_resolved_defaults_and_derived_values() {
     ]);
     assert!(ok, "{err}");
     assert!(
-        out.contains("source = { kind = \"number_density\", gamma = 0.2 }"),
+        out.contains("[pressure.source]\nkind = \"number_density\"\ngamma = 0.2"),
         "{out}"
     );
     let comp: f64 = out
