@@ -113,6 +113,33 @@ fn collision_runs_only_when_named_and_keeps_pairs_apart() {
     assert!(max_abs_diff(&with.particles.pos, &without.particles.pos) > 0.0);
 }
 
+/// A variant's `stabilisation = dynamic` carries out a scene's `collision`
+/// with DS (Tsuruta et al. 2013) instead of the textbook model; a scene that
+/// does not name collision runs neither, whatever the variant says.
+#[test]
+fn dynamic_stabilisation_replaces_collision_only_where_the_scene_names_it() {
+    let ds = format!("{VARIANT_STD}\n[stabilisation]\nkind = \"dynamic\"\n");
+    let go = |text: &str| {
+        let mut sim = sim(&scene(text, &[]), &variant(&ds));
+        let mut worst = 0;
+        for _ in 0..80 {
+            sim.step().unwrap();
+            worst = worst.max(sim.close_pairs(0.5));
+        }
+        (sim, worst)
+    };
+    let (with, close_with) = go(DROP);
+    assert_eq!(stage_calls(&with, "dynamic_stabilisation"), 80);
+    assert_eq!(stage_calls(&with, "collision"), 0);
+    assert_eq!(
+        close_with, 0,
+        "DS keeps pairs beyond 0.8 l0, so beyond 0.5 l0"
+    );
+    let (without, _) = go(&DROP.replace("collision = {}", ""));
+    assert_eq!(stage_calls(&without, "dynamic_stabilisation"), 0);
+    assert_eq!(stage_calls(&without, "collision"), 0);
+}
+
 const DRAIN: &str = r#"
 name = "drain"
 l0 = 0.02
