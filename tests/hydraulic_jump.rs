@@ -414,3 +414,27 @@ fn outflow_and_constant_head_in_the_same_step() {
         r.record.initial_particles.fluid + c.added as usize - c.removed as usize
     );
 }
+
+/// Every sweep file in `scenes/sweeps/` loads, and the variant files it
+/// names exist.
+#[test]
+fn every_sweep_file_loads() {
+    let dir = Path::new(ROOT).join("scenes/sweeps");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let s = SweepConfig::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            for v in &s.variants {
+                assert!(
+                    Path::new(ROOT).join(v).exists(),
+                    "{}: {}",
+                    p.display(),
+                    v.display()
+                );
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 4, "{n} sweep files");
+}
