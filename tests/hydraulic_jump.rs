@@ -24,6 +24,22 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// No fluid particle closer than l0 to a wall or dummy particle.
+fn assert_fluid_clear_of_walls(p: &mpslab::particles::Particles, l0: f64) {
+    let solid: Vec<[f64; 2]> = (0..p.len())
+        .filter(|&i| p.kind[i] != Kind::Fluid)
+        .map(|i| p.pos[i])
+        .collect();
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let r = p.pos[i];
+        let near = solid
+            .iter()
+            .map(|q| ((q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2)).sqrt())
+            .fold(f64::MAX, f64::min);
+        assert!(near > 0.999 * l0, "fluid at {r:?} is {near} from a wall");
+    }
+}
+
 /// Guards the scene builder: the fluid count follows from the geometry
 /// (reservoir L_r × H0 plus the tailwater from the gate's upstream face to
 /// the weir, 1 m deep, at l0²per particle), no fluid sits inside a wall, and
@@ -36,19 +52,7 @@ fn scene_counts_walls_and_opening() {
         let p = &s.particles;
         let expect = ((7.0 / l0) * (h0 / l0) + (55.4 / l0) * (1.0 / l0)).round() as usize;
         assert_eq!(p.count(Kind::Fluid), expect, "h0 = {h0}");
-        // No fluid particle closer than l0 to a wall or dummy particle.
-        let solid: Vec<[f64; 2]> = (0..p.len())
-            .filter(|&i| p.kind[i] != Kind::Fluid)
-            .map(|i| p.pos[i])
-            .collect();
-        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
-            let r = p.pos[i];
-            let near = solid
-                .iter()
-                .map(|q| ((q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2)).sqrt())
-                .fold(f64::MAX, f64::min);
-            assert!(near > 0.999 * l0, "fluid at {r:?} is {near} from a wall");
-        }
+        assert_fluid_clear_of_walls(p, l0);
         // The opening: fluid under the gate (−0.4 < x < 0, y < 1); gate walls only above y = 1.
         let under = (0..p.len())
             .filter(|&i| {
@@ -92,19 +96,7 @@ fn jump_geometry_starts_on_the_hexagonal_lattice() {
     );
     let density = 2.0 / 3f64.sqrt();
     assert!((nh / ns / density - 1.0).abs() < 0.03, "{nh} vs {ns}");
-    let p = &hex.particles;
-    let solid: Vec<[f64; 2]> = (0..p.len())
-        .filter(|&i| p.kind[i] != Kind::Fluid)
-        .map(|i| p.pos[i])
-        .collect();
-    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
-        let r = p.pos[i];
-        let near = solid
-            .iter()
-            .map(|q| ((q[0] - r[0]).powi(2) + (q[1] - r[1]).powi(2)).sqrt())
-            .fold(f64::MAX, f64::min);
-        assert!(near > 0.999 * l0, "fluid at {r:?} is {near} from a wall");
-    }
+    assert_fluid_clear_of_walls(&hex.particles, l0);
     let v = variant_file(&format!("{ROOT}/variants/fast.toml"), &[]);
     let r = run::run(
         &hex,
