@@ -4,6 +4,7 @@
 use crate::common::*;
 use mpslab::choice::{adjusted, settings};
 use mpslab::config::variant::ViscosityConfig;
+use mpslab::config::VariantConfig;
 use mpslab::linsolve::{CsrMatrix, SolverConfig};
 use mpslab::scene::Scene;
 use mpslab::sim::Simulation;
@@ -114,45 +115,22 @@ fn option_configs() -> Vec<(&'static str, &'static str, Vec<&'static str>)> {
 fn options(two: &rayon::ThreadPool, built: &Scene, ck: &mpslab::io::checkpoint::Checkpoint) {
     let n = ck.particles.len();
     let configs = option_configs();
-    let (rounds, steps) = (5, 30);
-    let mut results: Vec<Vec<StepCost>> = configs.iter().map(|_| Vec::new()).collect();
-    for r in 0..rounds {
-        for (k, (label, name, sets)) in configs.iter().enumerate() {
-            eprintln!("  round {r}: {label}");
-            let v = variant(name, sets);
-            results[k].push(time_steps(two, built, ck, &v, steps).unwrap_or_else(|e| {
-                eprintln!("    {label} diverged: {e}");
-                StepCost {
-                    median_ms: f64::NAN,
-                    stages: Vec::new(),
-                    iterations: f64::NAN,
-                }
-            }));
-        }
-    }
+    let runs: Vec<(&str, VariantConfig, &rayon::ThreadPool)> = configs
+        .iter()
+        .map(|(label, name, sets)| (*label, variant(name, sets), two))
+        .collect();
+    let results = interleaved(&runs, built, ck, 5, 30);
     let mut csv = String::from("option,variant,overrides,threads,particles,median_ms,ratio_to_fast,pressure_iterations,solve_ms,revision\n");
     for (k, (label, name, sets)) in configs.iter().enumerate() {
-        let ms = median(results[k].iter().map(|c| c.median_ms).collect());
-        let ratio = median(
-            (0..rounds)
-                .map(|r| results[k][r].median_ms / results[0][r].median_ms)
-                .collect(),
-        );
-        let it = results[k].iter().map(|c| c.iterations).sum::<f64>() / rounds as f64;
-        let solve = results[k]
-            .iter()
-            .map(|c| {
-                c.stages
-                    .iter()
-                    .find(|x| x.0 == "linear_solve")
-                    .map_or(0.0, |x| x.1)
-            })
-            .sum::<f64>()
-            / rounds as f64;
+        let c = summarise(&results, k);
         let _ = writeln!(
             csv,
-            "{label},{name},{},2,{n},{ms:.3},{ratio:.3},{it:.1},{solve:.3},{}",
+            "{label},{name},{},2,{n},{:.3},{:.3},{:.1},{:.3},{}",
             sets.join(" ").replace(',', ";"),
+            c.ms,
+            c.ratio,
+            c.iterations,
+            c.solve_ms,
             mpslab::run::record::GIT_REVISION
         );
     }
@@ -381,15 +359,49 @@ fn ablation(
 ) {
     let n = ck.particles.len();
     let configs = ablation_configs();
-    let rounds = 5;
-    let steps = 30;
-    let mut results: Vec<Vec<StepCost>> = configs.iter().map(|_| Vec::new()).collect();
+    let runs: Vec<(&str, VariantConfig, &rayon::ThreadPool)> = configs
+        .iter()
+        .map(|(label, name, sets, threads)| {
+            (
+                *label,
+                variant(name, sets),
+                if *threads == 1 { one } else { two },
+            )
+        })
+        .collect();
+    let results = interleaved(&runs, built, ck, 5, 30);
+    let mut ab = String::from("configuration,variant,overrides,threads,particles,median_ms,ratio_to_shipped,pressure_iterations,solve_ms,step_stage_sum_ms\n");
+    for (k, (label, name, sets, threads)) in configs.iter().enumerate() {
+        let c = summarise(&results, k);
+        let _ = writeln!(
+            ab,
+            "{label},{name},{},{threads},{n},{:.3},{:.3},{:.1},{:.3},{:.3}",
+            sets.join(" ").replace(',', ";"),
+            c.ms,
+            c.ratio,
+            c.iterations,
+            c.solve_ms,
+            c.stage_sum_ms
+        );
+    }
+    write("ablation.csv", &ab);
+}
+
+/// Time each of `runs` (label, variant, pool) for `steps` steps from the
+/// same state, in `rounds` interleaved rounds: results[config][round]. A run
+/// that diverges counts as NaN.
+fn interleaved(
+    runs: &[(&str, VariantConfig, &rayon::ThreadPool)],
+    built: &Scene,
+    ck: &mpslab::io::checkpoint::Checkpoint,
+    rounds: usize,
+    steps: usize,
+) -> Vec<Vec<StepCost>> {
+    let mut results: Vec<Vec<StepCost>> = runs.iter().map(|_| Vec::new()).collect();
     for r in 0..rounds {
-        for (k, (label, name, sets, threads)) in configs.iter().enumerate() {
+        for (k, (label, v, pool)) in runs.iter().enumerate() {
             eprintln!("  round {r}: {label}");
-            let v = variant(name, sets);
-            let p = if *threads == 1 { one } else { two };
-            results[k].push(time_steps(p, built, ck, &v, steps).unwrap_or_else(|e| {
+            results[k].push(time_steps(pool, built, ck, v, steps).unwrap_or_else(|e| {
                 eprintln!("    {label} diverged: {e}");
                 StepCost {
                     median_ms: f64::NAN,
@@ -399,36 +411,39 @@ fn ablation(
             }));
         }
     }
-    let mut ab = String::from("configuration,variant,overrides,threads,particles,median_ms,ratio_to_shipped,pressure_iterations,solve_ms,step_stage_sum_ms\n");
-    for (k, (label, name, sets, threads)) in configs.iter().enumerate() {
-        let ms = median(results[k].iter().map(|c| c.median_ms).collect());
-        // Ratio per round against the shipped configuration of the same round.
-        let ratio = median(
+    results
+}
+
+/// One configuration of an interleaved measurement, over its rounds.
+struct Summary {
+    /// Median of its per-round medians, ms.
+    ms: f64,
+    /// Median over rounds of its step time over configuration 0's in the same round.
+    ratio: f64,
+    iterations: f64,
+    solve_ms: f64,
+    stage_sum_ms: f64,
+}
+
+fn summarise(results: &[Vec<StepCost>], k: usize) -> Summary {
+    let rounds = results[k].len();
+    let mean = |f: &dyn Fn(&StepCost) -> f64| results[k].iter().map(f).sum::<f64>() / rounds as f64;
+    Summary {
+        ms: median(results[k].iter().map(|c| c.median_ms).collect()),
+        ratio: median(
             (0..rounds)
                 .map(|r| results[k][r].median_ms / results[0][r].median_ms)
                 .collect(),
-        );
-        let it = results[k].iter().map(|c| c.iterations).sum::<f64>() / rounds as f64;
-        let stage = |s: &str| {
-            results[k]
+        ),
+        iterations: mean(&|c| c.iterations),
+        solve_ms: mean(&|c| {
+            c.stages
                 .iter()
-                .map(|c| c.stages.iter().find(|x| x.0 == s).map_or(0.0, |x| x.1))
-                .sum::<f64>()
-                / rounds as f64
-        };
-        let sum = results[k]
-            .iter()
-            .map(|c| c.stages.iter().map(|x| x.1).sum::<f64>())
-            .sum::<f64>()
-            / rounds as f64;
-        let _ = writeln!(
-            ab,
-            "{label},{name},{},{threads},{n},{ms:.3},{ratio:.3},{it:.1},{:.3},{sum:.3}",
-            sets.join(" ").replace(',', ";"),
-            stage("linear_solve")
-        );
+                .find(|x| x.0 == "linear_solve")
+                .map_or(0.0, |x| x.1)
+        }),
+        stage_sum_ms: mean(&|c| c.stages.iter().map(|x| x.1).sum::<f64>()),
     }
-    write("ablation.csv", &ab);
 }
 
 /// Thread scaling of the shipped configuration: 1 and 2 threads in the
