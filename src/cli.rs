@@ -245,6 +245,36 @@ pub fn run_command(c: RunCommand) -> Result<ExitCode, CliError> {
     }
 }
 
+/// `mpslab peer-case`: MPS-Basic's input for the same scene and variant.
+pub fn peer_case_command(
+    scene: &Path,
+    variant: &Path,
+    sets: &[String],
+    dt: f64,
+    end: f64,
+    out: &Path,
+) -> Result<ExitCode, CliError> {
+    use crate::studies::peers;
+    if !(dt > 0.0 && end > 0.0) {
+        return Err(CliError::Usage("--dt and --end must be positive".into()));
+    }
+    let inputs = load_inputs(scene, variant, sets)?;
+    let case = peers::mps_basic_case(&inputs.scene, &inputs.variant, dt, end)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", inputs.variant_file)))?;
+    peers::write_mps_basic_case(out, &case)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", out.display())))?;
+    println!(
+        "MPS-Basic case ({} particles, {} steps) written to {}; settings that differ:",
+        inputs.scene.particles.len(),
+        (end / dt).round(),
+        out.display()
+    );
+    for m in &case.mismatches {
+        println!("  {}: mpslab {}; MPS-Basic {}", m.setting, m.mpslab, m.peer);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `mpslab compare`: a sweep (or the default one), then its report.
 pub fn compare_command(
     sweep: Option<&Path>,

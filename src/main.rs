@@ -134,6 +134,24 @@ enum Command {
         #[arg(long, default_value_t = 1400)]
         width: u32,
     },
+    /// Write the scene and variant as MPS-Basic's input (input.csv, settings.yml) for the peer benchmark.
+    PeerCase {
+        scene: PathBuf,
+        #[arg(long)]
+        variant: PathBuf,
+        /// Override a setting: [scene.|variant.]key.path=value (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Fixed time step, s.
+        #[arg(long)]
+        dt: f64,
+        /// Simulated time, s.
+        #[arg(long)]
+        end: f64,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Render the hydraulic-jump report from whatever runs exist in DIR.
     Report {
         /// Folder of run directories (default runs/hydraulic-jump).
@@ -192,6 +210,14 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             print!("{}", cli::describe(&inputs));
             Ok(ExitCode::SUCCESS)
         }
+        Command::PeerCase {
+            scene,
+            variant,
+            sets,
+            dt,
+            end,
+            out,
+        } => cli::peer_case_command(&scene, &variant, &sets, dt, end, &out),
         Command::List => {
             print!("{}", cli::list());
             Ok(ExitCode::SUCCESS)

@@ -75,6 +75,61 @@ impl Cholesky {
         self.symbolic = Some(symbolic);
         Ok(())
     }
+
+    /// Factorise `a` (symbolic analysis reused while the pattern is
+    /// unchanged); returns whether it was reused. [`Self::solve_in_place`]
+    /// then solves with the factor as often as needed.
+    pub fn factorise(&mut self, a: &CsrMatrix) -> Result<bool, SolveError> {
+        let reused = self.same_pattern(a);
+        if !reused {
+            self.analyse(a)?;
+        }
+        let sym = SymbolicSparseColMatRef::<u32>::new_checked(a.n, a.n, &a.row_ptr, None, &a.col);
+        let symbolic = self.symbolic.as_ref().expect("symbolic set above");
+        let req = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        if self.mem.len() < req.unaligned_bytes_required() + 64 {
+            self.mem = MemBuffer::new(req);
+        }
+        self.l_values.resize(symbolic.len_val(), 0.0);
+        let mat = SparseColMatRef::new(sym, &a.val);
+        let stack = MemStack::new(&mut self.mem);
+        symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                mat,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .map_err(|e| match e {
+                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                    SolveError::NotPositiveDefinite {
+                        solver: "cholesky",
+                        row: index,
+                        pivot: f64::NAN,
+                    }
+                }
+            })?;
+        Ok(reused)
+    }
+
+    /// x ← A⁻¹ x with the last factor.
+    pub fn solve_in_place(&mut self, x: &mut [f64]) {
+        let symbolic = self.symbolic.as_ref().expect("factorise first");
+        let llt: LltRef<'_, u32, f64> = LltRef::new(symbolic, &self.l_values);
+        let stack = MemStack::new(&mut self.mem);
+        let n = x.len();
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(x, n, 1),
+            Par::Seq,
+            stack,
+        );
+    }
 }
 
 /// Parameters of the direct solver (`kind = "cholesky"`): none.
@@ -111,60 +166,11 @@ impl LinearSolver for Cholesky {
             });
         }
         let t0 = Instant::now();
-        // Symmetric, both triangles stored: the CSR arrays read as CSC are A itself.
-        let sym = SymbolicSparseColMatRef::<u32>::new_checked(n, n, &a.row_ptr, None, &a.col);
-        let reused = self.same_pattern(a);
-        if !reused {
-            let symbolic = factorize_symbolic_cholesky(
-                sym,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams::default(),
-            )
-            .map_err(backend)?;
-            self.pattern_ptr.clone_from(&a.row_ptr);
-            self.pattern_col.clone_from(&a.col);
-            self.symbolic = Some(symbolic);
-        }
-        let symbolic = self.symbolic.as_ref().expect("symbolic set above");
-        let req = symbolic
-            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        if self.mem.len() < req.unaligned_bytes_required() + 64 {
-            self.mem = MemBuffer::new(req);
-        }
-        self.l_values.resize(symbolic.len_val(), 0.0);
-        let mat = SparseColMatRef::new(sym, &a.val);
-        let stack = MemStack::new(&mut self.mem);
-        let llt: LltRef<'_, u32, f64> = symbolic
-            .factorize_numeric_llt(
-                &mut self.l_values,
-                mat,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .map_err(|e| match e {
-                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
-                    SolveError::NotPositiveDefinite {
-                        solver: "cholesky",
-                        row: index,
-                        pivot: f64::NAN,
-                    }
-                }
-            })?;
+        let reused = self.factorise(a)?;
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         x.copy_from_slice(b);
-        let stack = MemStack::new(&mut self.mem);
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(x, n, 1),
-            Par::Seq,
-            stack,
-        );
+        self.solve_in_place(x);
         let solve_seconds = t1.elapsed().as_secs_f64();
         self.scratch.resize(n, 0.0);
         let rel_residual = relative_residual(a, b, x, &mut self.scratch);

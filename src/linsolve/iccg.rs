@@ -1,4 +1,14 @@
 use super::cg::{pcg, PcgWork};
+use super::deflation::Deflation;
+
+/// Strength threshold of the deflation's aggregates: a neighbour is strong
+/// when |a_ij| ≥ this times the row's largest off-diagonal. With the
+/// standard weight at re = 3.1 l0 that keeps the neighbours within about
+/// 1.4 l0, about 9 rows per aggregate. Measured on the MPS-Basic dam break
+/// (l0 = 5 mm, 7 354 unknowns, 100 steps, 1 thread): θ = 0.1 / 0.25 / 0.5 /
+/// 0.8 gave 274 / 458 / 808 / 1216 aggregates and 18.8 / 15.6 / 12.1 / 11.6
+/// iterations (49.3 without deflation); 0.5 was the cheapest per step.
+const DEFLATION_STRENGTH: f64 = 0.5;
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
 use crate::choice::{Build, Choice, ChoiceInfo, Param, Range};
 use crate::par::DisjointWriter;
@@ -22,6 +32,9 @@ pub struct IccgParams {
     /// the cut replaced block-Jacobi; old files and run records still read.)
     #[serde(alias = "blocks")]
     pub ranges: usize,
+    /// Add subdomain deflation (deflated PCG, see [`super::deflation`]): a coarse
+    /// space on aggregates of the matrix graph. Default false.
+    pub deflation: bool,
 }
 
 impl Default for IccgParams {
@@ -30,6 +43,7 @@ impl Default for IccgParams {
             rel_tol: 1e-8,
             max_iter: 5000,
             ranges: 1,
+            deflation: false,
         }
     }
 }
@@ -56,6 +70,10 @@ impl Choice for IccgParams {
                 "",
                 Range::Closed(1.0, 1024.0),
                 "rows cut into this many ranges factorised in parallel (a separator goes last); results depend on it, not on threads",
+            ),
+            Param::value(
+                "deflation",
+                "add a coarse correction on aggregates of the matrix graph (deflated PCG; Nicolaides 1987, Saad et al. 2000): fewer iterations, each a little dearer",
             ),
         ],
     };
@@ -569,6 +587,7 @@ pub struct Iccg {
     params: IccgParams,
     ic: Ic0,
     work: PcgWork,
+    deflation: Option<Deflation>,
 }
 
 impl Iccg {
@@ -577,6 +596,7 @@ impl Iccg {
             params,
             ic: Ic0::default(),
             work: PcgWork::default(),
+            deflation: params.deflation.then(Deflation::default),
         }
     }
 }
@@ -588,18 +608,40 @@ impl LinearSolver for Iccg {
     fn solve(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolveError> {
         let t0 = Instant::now();
         self.ic.factorise(a, self.params.ranges)?;
+        if let Some(d) = self.deflation.as_mut() {
+            d.build(a, DEFLATION_STRENGTH)?;
+        }
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let ic = &self.ic;
-        let iterations = pcg(
-            "iccg",
-            a,
-            b,
-            x,
-            &self.params.iterative(),
-            &mut self.work,
-            Some(|r: &[f64], z: &mut [f64]| ic.apply(r, z)),
-        )?;
+        let iterations = match self.deflation.as_mut() {
+            None => pcg(
+                "iccg",
+                a,
+                b,
+                x,
+                &self.params.iterative(),
+                &mut self.work,
+                Some(|r: &[f64], z: &mut [f64]| ic.apply(r, z)),
+            )?,
+            Some(d) => {
+                if x.iter().all(|v| v.is_finite()) {
+                    d.correct_start(a, b, x);
+                }
+                pcg(
+                    "iccg",
+                    a,
+                    b,
+                    x,
+                    &self.params.iterative(),
+                    &mut self.work,
+                    Some(|r: &[f64], z: &mut [f64]| {
+                        ic.apply(r, z);
+                        d.project(z);
+                    }),
+                )?
+            }
+        };
         let solve_seconds = t1.elapsed().as_secs_f64();
         Ok(SolveStats {
             n: a.n,

@@ -11,6 +11,7 @@
 mod cg;
 mod cholesky;
 mod csr;
+mod deflation;
 mod iccg;
 
 pub use cg::{Cg, CgParams};

@@ -34,11 +34,16 @@ fn all_solvers() -> Vec<Box<dyn LinearSolver>> {
         rel_tol: 1e-10,
         max_iter: 2000,
         ranges: blocks,
+        deflation: false,
     };
     vec![
         Box::new(Cg::new(p)),
         Box::new(Iccg::new(ic(1))),
         Box::new(Iccg::new(ic(3))),
+        Box::new(Iccg::new(IccgParams {
+            deflation: true,
+            ..ic(2)
+        })),
         Box::new(Cholesky::new()),
     ]
 }
@@ -111,6 +116,7 @@ fn warm_start_from_solution_needs_no_iterations() {
     let mut x = vec![0.0; a.n];
     let mut s = Iccg::new(IccgParams {
         ranges: 1,
+        deflation: false,
         rel_tol: 1e-10,
         max_iter: 500,
     });
@@ -187,6 +193,7 @@ fn ic0_is_exact_on_a_tridiagonal_matrix() {
     let mut x = vec![0.0; n];
     let st = Iccg::new(IccgParams {
         ranges: 1,
+        deflation: false,
         rel_tol: 1e-6,
         max_iter: 1,
     })
@@ -240,6 +247,7 @@ fn block_ic0_stays_close_to_ic0() {
         rel_tol: 1e-10,
         max_iter: 5000,
         ranges: blocks,
+        deflation: false,
     };
     let (i1, x1) = run(&mut Iccg::new(p(1)));
     let (i4, x4) = run(&mut Iccg::new(p(4)));
@@ -262,7 +270,7 @@ fn block_ic0_stays_close_to_ic0() {
 fn iccg_is_bit_identical_across_thread_counts() {
     let a = laplacian_2d(70, 0.0);
     let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.13).sin()).collect();
-    let solve = |threads| {
+    let solve = |threads, deflation| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -273,14 +281,20 @@ fn iccg_is_bit_identical_across_thread_counts() {
                 rel_tol: 1e-10,
                 max_iter: 5000,
                 ranges: 4,
+                deflation,
             })
             .solve(&a, &b, &mut x)
             .unwrap();
             x
         })
     };
-    let (x1, x2) = (solve(1), solve(2));
-    assert!(x1.iter().zip(&x2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    for deflation in [false, true] {
+        let (x1, x2) = (solve(1, deflation), solve(2, deflation));
+        assert!(
+            x1.iter().zip(&x2).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "deflation {deflation}"
+        );
+    }
 }
 
 /// An MPS-like Laplacian on an `mx` × `my` grid, ordered column by column
@@ -432,6 +446,7 @@ fn cut_ic0_needs_about_the_iterations_of_one_range() {
             rel_tol: 1e-8,
             max_iter: 5000,
             ranges: blocks,
+            deflation: false,
         })
         .solve(&a, &b, &mut x)
         .unwrap()
@@ -445,5 +460,49 @@ fn cut_ic0_needs_about_the_iterations_of_one_range() {
             it <= one + 2,
             "{blocks} ranges: {it} iterations, 1 range: {one}"
         );
+    }
+}
+
+/// Guards the deflation (deflated PCG): on a 2-D Laplacian it reaches the same
+/// solution, to the tolerance, in fewer iterations than IC(0) alone (the
+/// coarse space takes out the smooth modes IC(0) leaves), with any range count.
+#[test]
+fn deflation_cuts_iterations_and_keeps_the_solution() {
+    let a = laplacian_2d(80, 1e-4);
+    let b: Vec<f64> = (0..a.n)
+        .map(|i| ((i * 7919) % 113) as f64 / 113.0 - 0.3)
+        .collect();
+    let solve = |deflation: bool, ranges: usize| {
+        let mut s = Iccg::new(IccgParams {
+            rel_tol: 1e-10,
+            max_iter: 5000,
+            ranges,
+            deflation,
+        });
+        let mut x = vec![0.0; a.n];
+        let st = s.solve(&a, &b, &mut x).unwrap();
+        (st, x)
+    };
+    let (plain, xp) = solve(false, 1);
+    for ranges in [1, 2] {
+        let (defl, xd) = solve(true, ranges);
+        eprintln!(
+            "IC(0): {} iterations; deflated, {ranges} ranges: {}",
+            plain.iterations, defl.iterations
+        );
+        assert!(defl.rel_residual <= 1e-10, "{}", defl.rel_residual);
+        assert!(
+            (defl.iterations as f64) < 0.7 * plain.iterations as f64,
+            "deflated {} vs plain {}",
+            defl.iterations,
+            plain.iterations
+        );
+        let err = xd
+            .iter()
+            .zip(&xp)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+        let scale = xp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(err <= 1e-7 * scale, "max difference {err:e} of {scale:e}");
     }
 }

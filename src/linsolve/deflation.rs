@@ -1,0 +1,242 @@
+//! Subdomain deflation for preconditioned CG: a coarse space of piecewise
+//! constants on aggregates of the matrix graph (Nicolaides 1987, SIAM J.
+//! Numer. Anal. 24:355), as deflated PCG (Saad, Yeung, Erhel & Guyomarc'h
+//! 2000, SIAM J. Sci. Comput. 21:1909): start from
+//! x₀ ← x₀ + Z E⁻¹ Zᵀ (b − A x₀), E = Zᵀ A Z, so that Zᵀ r₀ = 0, and
+//! project every preconditioned residual,
+//!
+//!   z = y − Z E⁻¹ (Zᵀ A) y,   y = M⁻¹ r,
+//!
+//! which keeps the search directions A-orthogonal to the coarse space (the
+//! DEF2 operator of Tang, Nabben, Vuik & Erlangga 2009, J. Sci. Comput.
+//! 39:340). Zᵀ A is kept sparse (a few entries per fine row), so a
+//! projection costs a fraction of a product with A. IC(0) leaves the
+//! smooth, long-wave pressure modes of a deep tank for CG to resolve one
+//! iteration at a time; the coarse space takes them out. E is small (a tenth of the unknowns) and factorised by
+//! the direct sparse Cholesky.
+//!
+//! Aggregates (greedy, in row order, so deterministic): a row whose strong
+//! neighbours (|a_ij| ≥ θ max_k |a_ik|) are all free starts an aggregate
+//! with them; every row left joins the aggregate of its strongest
+//! aggregated neighbour (Vaněk, Mandel & Brezina 1996, Computing 56:179).
+
+use super::{Cholesky, CsrMatrix, SolveError};
+use rayon::prelude::*;
+
+const FREE: u32 = u32::MAX;
+
+/// Coarse space and coarse factor, rebuilt per matrix; buffers kept.
+#[derive(Default)]
+pub struct Deflation {
+    /// Aggregate of each row.
+    agg: Vec<u32>,
+    /// Rows by aggregate (counting sort of `agg`).
+    agg_ptr: Vec<u32>,
+    agg_rows: Vec<u32>,
+    /// Zᵀ A by coarse rows (sparse, columns are fine rows).
+    zta_ptr: Vec<u32>,
+    zta_col: Vec<u32>,
+    zta_val: Vec<f64>,
+    coarse: CsrMatrix,
+    chol: Cholesky,
+    /// Dense accumulator over aggregates and the list of touched ones.
+    acc: Vec<f64>,
+    touched: Vec<u32>,
+    rc: Vec<f64>,
+    ay: Vec<f64>,
+    fill: Vec<u32>,
+}
+
+impl Deflation {
+    /// Aggregate the rows of `a` (strength threshold `theta`), assemble
+    /// E = Zᵀ A Z and factorise it.
+    pub fn build(&mut self, a: &CsrMatrix, theta: f64) -> Result<(), SolveError> {
+        let n = a.n;
+        self.aggregate(a, theta);
+        let nc = self.agg_ptr.len() - 1;
+        // Zᵀ A by coarse rows (columns are fine rows, sorted), then E = (Zᵀ A) Z.
+        self.acc.clear();
+        self.acc.resize(n.max(nc), 0.0);
+        self.zta_ptr.clear();
+        self.zta_ptr.push(0);
+        self.zta_col.clear();
+        self.zta_val.clear();
+        let c = &mut self.coarse;
+        c.n = nc;
+        c.row_ptr.clear();
+        c.row_ptr.push(0);
+        c.col.clear();
+        c.val.clear();
+        for ci in 0..nc {
+            // Row ci of Zᵀ A = Σ_{j ∈ aggregate ci} row j of A (A symmetric).
+            self.touched.clear();
+            for &j in &self.agg_rows[self.agg_ptr[ci] as usize..self.agg_ptr[ci + 1] as usize] {
+                let (cols, vals) = a.row(j as usize);
+                for (&i, &v) in cols.iter().zip(vals) {
+                    if self.acc[i as usize] == 0.0 {
+                        self.touched.push(i);
+                    }
+                    self.acc[i as usize] += v;
+                }
+            }
+            self.touched.sort_unstable();
+            self.touched.dedup();
+            let row_start = self.zta_col.len();
+            for &i in &self.touched {
+                let v = std::mem::replace(&mut self.acc[i as usize], 0.0);
+                self.zta_col.push(i);
+                self.zta_val.push(v);
+            }
+            self.zta_ptr.push(self.zta_col.len() as u32);
+            // Row ci of E: the row of Zᵀ A summed by aggregate.
+            self.touched.clear();
+            for k in row_start..self.zta_col.len() {
+                let g = self.agg[self.zta_col[k] as usize];
+                if self.acc[g as usize] == 0.0 {
+                    self.touched.push(g);
+                }
+                self.acc[g as usize] += self.zta_val[k];
+            }
+            self.touched.sort_unstable();
+            self.touched.dedup();
+            for &g in &self.touched {
+                let v = std::mem::replace(&mut self.acc[g as usize], 0.0);
+                if v != 0.0 || g as usize == ci {
+                    c.col.push(g);
+                    c.val.push(v);
+                }
+            }
+            c.row_ptr.push(c.col.len() as u32);
+        }
+        self.rc.resize(nc, 0.0);
+        self.ay.resize(n, 0.0);
+        self.chol.factorise(&self.coarse)?;
+        Ok(())
+    }
+
+    fn aggregate(&mut self, a: &CsrMatrix, theta: f64) {
+        let n = a.n;
+        self.agg.clear();
+        self.agg.resize(n, FREE);
+        let strong_cut = |i: usize| -> f64 {
+            let (c, v) = a.row(i);
+            let m = c
+                .iter()
+                .zip(v)
+                .filter(|(&j, _)| j as usize != i)
+                .fold(0.0f64, |m, (_, &x)| m.max(x.abs()));
+            theta * m
+        };
+        let mut nc = 0u32;
+        for i in 0..n {
+            if self.agg[i] != FREE {
+                continue;
+            }
+            let cut = strong_cut(i);
+            let (c, v) = a.row(i);
+            let free = c
+                .iter()
+                .zip(v)
+                .all(|(&j, &x)| j as usize == i || x.abs() < cut || self.agg[j as usize] == FREE);
+            if !free {
+                continue;
+            }
+            self.agg[i] = nc;
+            for (&j, &x) in c.iter().zip(v) {
+                if x.abs() >= cut {
+                    self.agg[j as usize] = nc;
+                }
+            }
+            nc += 1;
+        }
+        for i in 0..n {
+            if self.agg[i] != FREE {
+                continue;
+            }
+            let (c, v) = a.row(i);
+            let best = c
+                .iter()
+                .zip(v)
+                .filter(|(&j, _)| j as usize != i && self.agg[j as usize] != FREE)
+                .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()).then(y.0.cmp(x.0)))
+                .map(|(&j, _)| self.agg[j as usize]);
+            self.agg[i] = match best {
+                Some(g) => g,
+                None => {
+                    nc += 1;
+                    nc - 1
+                }
+            };
+        }
+        let nc = nc as usize;
+        self.agg_ptr.clear();
+        self.agg_ptr.resize(nc + 1, 0);
+        for &g in &self.agg {
+            self.agg_ptr[g as usize + 1] += 1;
+        }
+        for g in 0..nc {
+            self.agg_ptr[g + 1] += self.agg_ptr[g];
+        }
+        self.agg_rows.resize(n, 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.agg_ptr[..nc]);
+        for (i, &g) in self.agg.iter().enumerate() {
+            self.agg_rows[self.fill[g as usize] as usize] = i as u32;
+            self.fill[g as usize] += 1;
+        }
+    }
+
+    /// x += Z E⁻¹ Zᵀ r.
+    fn add_coarse(&mut self, r: &[f64], x: &mut [f64]) {
+        let (agg_ptr, agg_rows) = (&self.agg_ptr, &self.agg_rows);
+        self.rc
+            .par_iter_mut()
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(g, s)| {
+                *s = agg_rows[agg_ptr[g] as usize..agg_ptr[g + 1] as usize]
+                    .iter()
+                    .map(|&i| r[i as usize])
+                    .sum();
+            });
+        self.chol.solve_in_place(&mut self.rc);
+        let (agg, rc) = (&self.agg, &self.rc);
+        x.par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(i, xi)| *xi += rc[agg[i] as usize]);
+    }
+
+    /// The deflated start: x ← x + Q (b − A x).
+    pub fn correct_start(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) {
+        let mut r = std::mem::take(&mut self.ay);
+        a.residual(b, x, &mut r);
+        self.add_coarse(&r, x);
+        self.ay = r;
+    }
+
+    /// z ← z − Z E⁻¹ (Zᵀ A) z, after z = M⁻¹ r: the search directions stay
+    /// A-orthogonal to the coarse space (deflated CG).
+    pub fn project(&mut self, z: &mut [f64]) {
+        let (ptr, col, val) = (&self.zta_ptr, &self.zta_col, &self.zta_val);
+        let zr: &[f64] = z;
+        self.rc
+            .par_iter_mut()
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(g, s)| {
+                let (a, b) = (ptr[g] as usize, ptr[g + 1] as usize);
+                *s = col[a..b]
+                    .iter()
+                    .zip(&val[a..b])
+                    .map(|(&i, &v)| v * zr[i as usize])
+                    .sum();
+            });
+        self.chol.solve_in_place(&mut self.rc);
+        let (agg, rc) = (&self.agg, &self.rc);
+        z.par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(i, zi)| *zi -= rc[agg[i] as usize]);
+    }
+}
