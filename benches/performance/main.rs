@@ -14,7 +14,8 @@
 //!    the optimisations that are still switches, on and off, interleaved;
 //! 5. the targets, and the full-study runs found in `runs/hydraulic-jump/`.
 //!
-//! `MPSLAB_PERF=render` rewrites README.md from the CSVs and run records
+//! `MPSLAB_PERF=large` times whole steps of the dam break from 10⁴ to 10⁶
+//! particles (large.csv). `MPSLAB_PERF=render` rewrites README.md from the CSVs and run records
 //! without measuring again (after the study runs finish, say).
 //!
 //! Files: `common.rs` (the scene, the shared state, timing helpers),
@@ -31,6 +32,7 @@ fn main() {
     match std::env::var("MPSLAB_PERF").as_deref() {
         Ok("render") => {}
         Ok("options") => measure::measure_options(),
+        Ok("large") => measure::measure_large(),
         _ => measure::measure(),
     }
     render::render();

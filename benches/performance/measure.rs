@@ -476,3 +476,59 @@ fn scaling(
     }
     write("scaling.csv", &scaling);
 }
+
+/// Sizes of the large-scale ladder: l0 of the Lobovsky dam break (fluid
+/// 0.6 × 0.3 m, so about 0.18 / l0² fluid particles: 10⁴ to 10⁶).
+const LARGE_L0: [f64; 4] = [4.2e-3, 1.34e-3, 0.6e-3, 0.424e-3];
+
+/// Whole steps of the dam break from 10⁴ to 10⁶ particles
+/// (`MPSLAB_PERF=large`), for the exponent of time against N and the peak
+/// memory per particle. Each size starts from rest (the first steps of the
+/// collapse: one warm-up step, then 3 timed), at a fixed Δt = 0.05 s/m · l0
+/// (0.25 ms at l0 = 5 mm, the peer case's), 2 threads. Sizes run smallest
+/// first, so the process's peak resident memory after a size is that size's.
+pub fn measure_large() {
+    let two = pool(2);
+    let mut csv = String::from("variant,l0,particles,unknowns,ms_per_step,pressure_iterations,solve_ms,peak_rss_mib\n");
+    for &(name, sets) in &[
+        ("mps_basic", &[][..]),
+        ("mps_basic", &["pressure.solver.deflation=false"][..]),
+    ] {
+        for &l0 in &LARGE_L0 {
+            let mut cfg = mpslab::config::load_scene(&std::path::Path::new(ROOT).join("scenes/lobovsky.toml"), &[])
+                .unwrap();
+            cfg.l0 = l0;
+            cfg.time_step = mpslab::time_step::TimeStepConfig::Fixed(mpslab::time_step::Fixed {
+                dt: 0.05 * l0,
+                courant_limit: 1.0,
+            });
+            let built = Scene::build(&cfg).unwrap();
+            let n = built.particles.len();
+            let v = variant(name, sets);
+            let label = if sets.is_empty() { name.to_string() } else { format!("{name} ({})", sets.join(" ")) };
+            eprintln!("large: {label}, l0 = {l0}, {n} particles");
+            let (ms, it, solve, unknowns) = two.install(|| {
+                let mut sim = Simulation::new(&built, &v);
+                sim.step().unwrap();
+                let (mut ms, mut it, mut solve, mut unk) = (Vec::new(), 0.0, 0.0, 0usize);
+                for _ in 0..3 {
+                    let t = std::time::Instant::now();
+                    let r = sim.step().unwrap();
+                    ms.push(1e3 * t.elapsed().as_secs_f64());
+                    it += r.pressure.solve.iterations as f64 / 3.0;
+                    solve += 1e3 * (r.pressure.solve.setup_seconds + r.pressure.solve.solve_seconds) / 3.0;
+                    unk = r.pressure.solve.n;
+                }
+                (median(ms), it, solve, unk)
+            });
+            let rss = mpslab::run::record::peak_rss_mib();
+            let _ = writeln!(
+                csv,
+                "{},{l0},{n},{unknowns},{ms:.2},{it:.1},{solve:.2},{rss:.1}",
+                label.replace(',', ";")
+            );
+            eprintln!("  {ms:.1} ms per step, {it:.1} iterations, solve {solve:.1} ms, peak RSS {rss:.0} MiB");
+        }
+    }
+    write("large.csv", &csv);
+}

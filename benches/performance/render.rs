@@ -67,6 +67,8 @@ pub fn render() {
     scaling(&mut md, &d);
     ablation(&mut md, &d);
     options(&mut md);
+    large(&mut md);
+    peers(&mut md);
     stages(&mut md, &d, &sizes);
     solvers(&mut md, &d, &sizes);
     steps(&mut md, &d, &sizes);
@@ -258,6 +260,80 @@ fn options(md: &mut String) {
             f(&r[6]),
             f(&r[7]),
             f(&r[8])
+        );
+    }
+}
+
+/// Whole steps from 10⁴ to 10⁶ particles (large.csv, `MPSLAB_PERF=large`).
+fn large(md: &mut String) {
+    let Ok(text) = std::fs::read_to_string(out_dir().join("large.csv")) else {
+        return;
+    };
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let _ = writeln!(md, "\n## Up to 10⁶ particles (the dam break, whole steps)\n");
+    let _ = writeln!(
+        md,
+        "`MPSLAB_PERF=large cargo bench --bench performance`: the Lobovsky dam break (`scenes/lobovsky.toml`) with \
+         `variants/mps_basic.toml` (MPS-Basic's physics: radii 3.1 / 2.1 / 3.1 l0, α = 0.45e-9 1/Pa, c = 667 m/s; \
+         ICCG to 1e-8) from 10⁴ to 10⁶ particles, fixed Δt = 0.05 s/m · l0, from rest: one warm-up step, then the \
+         median of 3 timed steps, 2 threads. Exponent: least-squares slope of log(ms per step) against \
+         log(particles) (1 = linear; target ≤ 1.1). Peak memory is the process's peak resident set after the size \
+         (sizes run smallest first, the deflated rows first), over the particles.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| solver | l0 (mm) | particles | unknowns | ms per step | iterations | solve (ms) | peak RSS (MiB) | bytes per particle |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let labels = unique(rows.iter().map(|r| r[0].clone()));
+    for (k, r) in rows.iter().enumerate() {
+        let first = labels.first() == Some(&r[0]);
+        let bytes = if first {
+            format!("{:.0}", f(&r[7]) * 1048576.0 / f(&r[2]))
+        } else {
+            "–".into()
+        };
+        let _ = k;
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} | {} | {} | {} | {} | {} | {} | {bytes} |",
+            r[0].replace(';', ","),
+            1e3 * f(&r[1]),
+            r[2],
+            r[3],
+            r[4],
+            r[5],
+            r[6],
+            if first { r[7].clone() } else { "–".into() }
+        );
+    }
+    for l in &labels {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| &r[0] == l)
+            .map(|r| (f(&r[2]), f(&r[4])))
+            .collect();
+        let e = exponent(&pts);
+        let _ = writeln!(
+            md,
+            "\n{}: time grows as N^{e:.2} over {} sizes ({}).",
+            l.replace(';', ","),
+            pts.len(),
+            if e <= 1.1 { "target ≤ 1.1 met" } else { "target ≤ 1.1 **missed**" }
+        );
+    }
+}
+
+/// A pointer to the side-by-side peer report, when it exists.
+fn peers(md: &mut String) {
+    if out_dir().join("peers.md").exists() {
+        let _ = writeln!(
+            md,
+            "\n## Against MPS-Basic\n\nSee [peers.md](peers.md) (`python3 benches/peers/peers.py --mps-basic DIR`, not in CI): \
+             the same dam break in both codes at equal physics and equal solver tolerance, interleaved rounds."
         );
     }
 }
