@@ -57,7 +57,11 @@ fn main() {
             "spmv          {:.3} ms",
             time(200, || m.mul_vec(&x, &mut y))
         );
-        for blocks in [1, 4] {
+        println!(
+            "dot           {:.4} ms",
+            time(2000, || mpslab::par::dot(&x, &y))
+        );
+        for blocks in [1, 2, 4] {
             let mut ic = Ic0::default();
             println!(
                 "ic0 factorise {:.3} ms (blocks {blocks}, separator {} rows)",

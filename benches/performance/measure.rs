@@ -489,14 +489,19 @@ const LARGE_L0: [f64; 4] = [4.2e-3, 1.34e-3, 0.6e-3, 0.424e-3];
 /// first, so the process's peak resident memory after a size is that size's.
 pub fn measure_large() {
     let two = pool(2);
-    let mut csv = String::from("variant,l0,particles,unknowns,ms_per_step,pressure_iterations,solve_ms,peak_rss_mib\n");
+    let mut csv = String::from(
+        "variant,l0,particles,unknowns,ms_per_step,pressure_iterations,solve_ms,peak_rss_mib\n",
+    );
     for &(name, sets) in &[
         ("mps_basic", &[][..]),
         ("mps_basic", &["pressure.solver.deflation=false"][..]),
     ] {
         for &l0 in &LARGE_L0 {
-            let mut cfg = mpslab::config::load_scene(&std::path::Path::new(ROOT).join("scenes/lobovsky.toml"), &[])
-                .unwrap();
+            let mut cfg = mpslab::config::load_scene(
+                &std::path::Path::new(ROOT).join("scenes/lobovsky.toml"),
+                &[],
+            )
+            .unwrap();
             cfg.l0 = l0;
             cfg.time_step = mpslab::time_step::TimeStepConfig::Fixed(mpslab::time_step::Fixed {
                 dt: 0.05 * l0,
@@ -505,7 +510,11 @@ pub fn measure_large() {
             let built = Scene::build(&cfg).unwrap();
             let n = built.particles.len();
             let v = variant(name, sets);
-            let label = if sets.is_empty() { name.to_string() } else { format!("{name} ({})", sets.join(" ")) };
+            let label = if sets.is_empty() {
+                name.to_string()
+            } else {
+                format!("{name} ({})", sets.join(" "))
+            };
             eprintln!("large: {label}, l0 = {l0}, {n} particles");
             let (ms, it, solve, unknowns) = two.install(|| {
                 let mut sim = Simulation::new(&built, &v);
@@ -516,7 +525,9 @@ pub fn measure_large() {
                     let r = sim.step().unwrap();
                     ms.push(1e3 * t.elapsed().as_secs_f64());
                     it += r.pressure.solve.iterations as f64 / 3.0;
-                    solve += 1e3 * (r.pressure.solve.setup_seconds + r.pressure.solve.solve_seconds) / 3.0;
+                    solve += 1e3
+                        * (r.pressure.solve.setup_seconds + r.pressure.solve.solve_seconds)
+                        / 3.0;
                     unk = r.pressure.solve.n;
                 }
                 (median(ms), it, solve, unk)

@@ -274,7 +274,10 @@ fn large(md: &mut String) {
         .skip(1)
         .map(|l| l.split(',').map(str::to_string).collect())
         .collect();
-    let _ = writeln!(md, "\n## Up to 10⁶ particles (the dam break, whole steps)\n");
+    let _ = writeln!(
+        md,
+        "\n## Up to 10⁶ particles (the dam break, whole steps)\n"
+    );
     let _ = writeln!(
         md,
         "`MPSLAB_PERF=large cargo bench --bench performance`: the Lobovsky dam break (`scenes/lobovsky.toml`) with \
@@ -289,14 +292,13 @@ fn large(md: &mut String) {
         "| solver | l0 (mm) | particles | unknowns | ms per step | iterations | solve (ms) | peak RSS (MiB) | bytes per particle |\n|---|---|---|---|---|---|---|---|---|"
     );
     let labels = unique(rows.iter().map(|r| r[0].clone()));
-    for (k, r) in rows.iter().enumerate() {
+    for r in &rows {
         let first = labels.first() == Some(&r[0]);
         let bytes = if first {
             format!("{:.0}", f(&r[7]) * 1048576.0 / f(&r[2]))
         } else {
             "–".into()
         };
-        let _ = k;
         let _ = writeln!(
             md,
             "| {} | {:.3} | {} | {} | {} | {} | {} | {} | {bytes} |",
@@ -322,7 +324,11 @@ fn large(md: &mut String) {
             "\n{}: time grows as N^{e:.2} over {} sizes ({}).",
             l.replace(';', ","),
             pts.len(),
-            if e <= 1.1 { "target ≤ 1.1 met" } else { "target ≤ 1.1 **missed**" }
+            if e <= 1.1 {
+                "target ≤ 1.1 met"
+            } else {
+                "target ≤ 1.1 **missed**"
+            }
         );
     }
 }
