@@ -440,7 +440,9 @@ pub struct Pairs {
     /// Gradient weights; empty when the gradient radius equals the
     /// number-density radius (then they are `w_nd`, see [`Pairs::w_grad`]).
     w_grad_own: Vec<Real>,
-    pub w_lap: Vec<Real>,
+    /// Laplacian-radius weights, when that radius differs from the
+    /// number-density one (else empty: [`Pairs::w_lap`] reads `w_nd`).
+    w_lap_own: Vec<Real>,
     /// ∂w/∂r at the number-density radius; filled only when
     /// [`Pairs::slopes`] is set (the higher-order source).
     pub dw_nd: Vec<Real>,
@@ -477,6 +479,17 @@ impl Pairs {
         }
     }
 
+    /// Laplacian-radius weights of every pair slot (the number-density
+    /// weights when the two radii are equal: computed and stored once).
+    #[inline(always)]
+    pub fn w_lap(&self) -> &[Real] {
+        if self.w_lap_own.is_empty() {
+            &self.w_nd
+        } else {
+            &self.w_lap_own
+        }
+    }
+
     /// |r_j − r_i|² of pair k.
     #[inline(always)]
     pub fn r2(&self, k: usize) -> Real {
@@ -508,8 +521,9 @@ impl Pairs {
         self.j.resize(cap, 0);
         self.d.resize(cap, [0.0; 2]);
         self.w_nd.resize(cap, 0.0);
-        self.w_lap.resize(cap, 0.0);
         let own_grad = radii.gradient != radii.number_density;
+        let own_lap = radii.laplacian != radii.number_density;
+        self.w_lap_own.resize(if own_lap { cap } else { 0 }, 0.0);
         self.w_grad_own.resize(if own_grad { cap } else { 0 }, 0.0);
         let (want_dw, want_hl) = (self.slopes, self.higher_order_laplacian);
         self.dw_nd.resize(if want_dw { cap } else { 0 }, 0.0);
@@ -525,7 +539,7 @@ impl Pairs {
             DisjointWriter::new(&mut self.d),
             DisjointWriter::new(&mut self.w_nd),
             DisjointWriter::new(&mut self.w_grad_own),
-            DisjointWriter::new(&mut self.w_lap),
+            DisjointWriter::new(&mut self.w_lap_own),
         );
         let offsets = &cand.offsets;
         self.len
@@ -543,13 +557,17 @@ impl Pairs {
                 }
                 let range = offsets[i] as usize..offsets[i + 1] as usize;
                 // SAFETY: each row writes only inside its own candidate range.
-                let (rj, rd, rn, rl) = unsafe {
+                let (rj, rd, rn) = unsafe {
                     (
                         wj.slice(range.clone()),
                         wd.slice(range.clone()),
                         wn.slice(range.clone()),
-                        wl.slice(range.clone()),
                     )
+                };
+                let rl = if own_lap {
+                    unsafe { wl.slice(range.clone()) }
+                } else {
+                    &mut [][..]
                 };
                 let rg = if own_grad {
                     unsafe { wg.slice(range.clone()) }
@@ -590,11 +608,13 @@ impl Pairs {
                             0.0
                         };
                     }
-                    rl[k] = if r < radii.laplacian {
-                        K::w(r, radii.laplacian)
-                    } else {
-                        0.0
-                    };
+                    if own_lap {
+                        rl[k] = if r < radii.laplacian {
+                            K::w(r, radii.laplacian)
+                        } else {
+                            0.0
+                        };
+                    }
                     if want_dw {
                         rdw[k] = if r < radii.number_density {
                             K::dw(r, radii.number_density)
@@ -690,7 +710,7 @@ mod tests {
             for k in pairs.range(i) {
                 let r = pairs.r2(k).sqrt();
                 assert_eq!(pairs.w_nd[k] > 0.0, r < 0.1);
-                assert!(pairs.w_lap[k] > 0.0);
+                assert!(pairs.w_lap()[k] > 0.0);
             }
         }
     }

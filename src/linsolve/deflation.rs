@@ -79,8 +79,9 @@ impl Deflation {
                     self.acc[i as usize] += v;
                 }
             }
-            self.touched.sort_unstable();
-            self.touched.dedup();
+            // Columns in first-touch order (deterministic; the product
+            // does not need them sorted). A sum that returns to exactly 0
+            // lists its column twice; the second copy then carries 0.
             let row_start = self.zta_col.len();
             for &i in &self.touched {
                 let v = std::mem::replace(&mut self.acc[i as usize], 0.0);

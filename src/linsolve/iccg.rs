@@ -35,6 +35,13 @@ pub struct IccgParams {
     /// Add subdomain deflation (deflated PCG, see [`super::deflation`]): a coarse
     /// space on aggregates of the matrix graph. Default false.
     pub deflation: bool,
+    /// Factorise a sparsified copy of the matrix: off-diagonal entries with
+    /// |a_ij| < drop · max_k |a_ik| are left out and added to the diagonal
+    /// (row sums kept, so the copy stays an SPD M-matrix). CG still
+    /// iterates on the full matrix; only the preconditioner is cheaper
+    /// (fewer entries to factorise and sweep). 0 keeps every entry.
+    /// Default 0.
+    pub drop: f64,
 }
 
 impl Default for IccgParams {
@@ -44,6 +51,7 @@ impl Default for IccgParams {
             max_iter: 5000,
             ranges: 1,
             deflation: false,
+            drop: 0.0,
         }
     }
 }
@@ -70,6 +78,12 @@ impl Choice for IccgParams {
                 "",
                 Range::Closed(1.0, 1024.0),
                 "rows cut into this many ranges factorised in parallel (a separator goes last); results depend on it, not on threads",
+            ),
+            Param::number(
+                "drop",
+                "",
+                Range::Closed(0.0, 0.99),
+                "factorise only entries with |a_ij| >= drop x the row's largest (the rest lumped on the diagonal): a cheaper preconditioner",
             ),
             Param::value(
                 "deflation",
@@ -579,6 +593,64 @@ fn factorise_rows(
     Ok(())
 }
 
+/// `out` = `a` without its weak off-diagonal entries (|a_ij| < drop ·
+/// max_k≠i |a_ik|), each added to its row's diagonal. For a symmetric
+/// matrix the kept pattern is not always symmetric (the row maxima differ),
+/// so an entry is kept when it is strong in its row or in its column's row;
+/// the copy stays symmetric, and lumping keeps an M-matrix an M-matrix.
+pub(super) fn sparsify(a: &CsrMatrix, drop: f64, cut: &mut Vec<f64>, out: &mut CsrMatrix) {
+    let n = a.n;
+    cut.resize(n, 0.0);
+    cut.par_iter_mut()
+        .with_min_len(1024)
+        .enumerate()
+        .for_each(|(i, c)| {
+            let (cols, v) = a.row(i);
+            *c = drop
+                * cols
+                    .iter()
+                    .zip(v)
+                    .filter(|(&j, _)| j as usize != i)
+                    .fold(0.0f64, |m, (_, &x)| m.max(x.abs()));
+        });
+    let cut: &[f64] = cut;
+    let keep = |i: usize, j: u32, x: f64| j as usize == i || x.abs() >= cut[i].min(cut[j as usize]);
+    out.n = n;
+    out.row_ptr.resize(n + 1, 0);
+    out.row_ptr[0] = 0;
+    out.row_ptr[1..]
+        .par_iter_mut()
+        .with_min_len(1024)
+        .enumerate()
+        .for_each(|(i, len)| {
+            let (c, v) = a.row(i);
+            *len = c.iter().zip(v).filter(|(&j, &x)| keep(i, j, x)).count() as u32;
+        });
+    for i in 0..n {
+        out.row_ptr[i + 1] += out.row_ptr[i];
+    }
+    let nnz = out.row_ptr[n] as usize;
+    out.col.resize(nnz, 0);
+    out.val.resize(nnz, 0.0);
+    out.fill_rows(|i, oc, ov| {
+        let (c, v) = a.row(i);
+        let (mut k, mut lumped, mut diag_at) = (0, 0.0, 0);
+        for (&j, &x) in c.iter().zip(v) {
+            if keep(i, j, x) {
+                if j as usize == i {
+                    diag_at = k;
+                }
+                oc[k] = j;
+                ov[k] = x;
+                k += 1;
+            } else {
+                lumped += x;
+            }
+        }
+        ov[diag_at] += lumped;
+    });
+}
+
 /// CG preconditioned with IC(0) (Meijerink & van der Vorst 1977): the usual
 /// MPS choice (the seed's "ICCG"). The factor is rebuilt every call, since
 /// the matrix changes every step; with `ranges` = 1 the triangular solves
@@ -586,6 +658,9 @@ fn factorise_rows(
 pub struct Iccg {
     params: IccgParams,
     ic: Ic0,
+    /// The sparsified copy factorised when `drop` > 0, and its row cuts.
+    sparse: CsrMatrix,
+    cut: Vec<f64>,
     work: PcgWork,
     deflation: Option<Deflation>,
 }
@@ -595,6 +670,8 @@ impl Iccg {
         Self {
             params,
             ic: Ic0::default(),
+            sparse: CsrMatrix::default(),
+            cut: Vec::new(),
             work: PcgWork::default(),
             deflation: params.deflation.then(Deflation::default),
         }
@@ -607,7 +684,12 @@ impl LinearSolver for Iccg {
     }
     fn solve(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolveError> {
         let t0 = Instant::now();
-        self.ic.factorise(a, self.params.ranges)?;
+        if self.params.drop > 0.0 {
+            sparsify(a, self.params.drop, &mut self.cut, &mut self.sparse);
+            self.ic.factorise(&self.sparse, self.params.ranges)?;
+        } else {
+            self.ic.factorise(a, self.params.ranges)?;
+        }
         if let Some(d) = self.deflation.as_mut() {
             d.build(a, DEFLATION_STRENGTH)?;
         }

@@ -35,6 +35,7 @@ fn all_solvers() -> Vec<Box<dyn LinearSolver>> {
         max_iter: 2000,
         ranges: blocks,
         deflation: false,
+        drop: 0.0,
     };
     vec![
         Box::new(Cg::new(p)),
@@ -42,6 +43,7 @@ fn all_solvers() -> Vec<Box<dyn LinearSolver>> {
         Box::new(Iccg::new(ic(3))),
         Box::new(Iccg::new(IccgParams {
             deflation: true,
+            drop: 0.0,
             ..ic(2)
         })),
         Box::new(Cholesky::new()),
@@ -117,6 +119,7 @@ fn warm_start_from_solution_needs_no_iterations() {
     let mut s = Iccg::new(IccgParams {
         ranges: 1,
         deflation: false,
+        drop: 0.0,
         rel_tol: 1e-10,
         max_iter: 500,
     });
@@ -194,6 +197,7 @@ fn ic0_is_exact_on_a_tridiagonal_matrix() {
     let st = Iccg::new(IccgParams {
         ranges: 1,
         deflation: false,
+        drop: 0.0,
         rel_tol: 1e-6,
         max_iter: 1,
     })
@@ -248,6 +252,7 @@ fn block_ic0_stays_close_to_ic0() {
         max_iter: 5000,
         ranges: blocks,
         deflation: false,
+        drop: 0.0,
     };
     let (i1, x1) = run(&mut Iccg::new(p(1)));
     let (i4, x4) = run(&mut Iccg::new(p(4)));
@@ -282,6 +287,7 @@ fn iccg_is_bit_identical_across_thread_counts() {
                 max_iter: 5000,
                 ranges: 4,
                 deflation,
+                drop: 0.0,
             })
             .solve(&a, &b, &mut x)
             .unwrap();
@@ -447,6 +453,7 @@ fn cut_ic0_needs_about_the_iterations_of_one_range() {
             max_iter: 5000,
             ranges: blocks,
             deflation: false,
+            drop: 0.0,
         })
         .solve(&a, &b, &mut x)
         .unwrap()
@@ -478,6 +485,7 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
             max_iter: 5000,
             ranges,
             deflation,
+            drop: 0.0,
         });
         let mut x = vec![0.0; a.n];
         let st = s.solve(&a, &b, &mut x).unwrap();
@@ -504,5 +512,59 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
             .fold(0.0, f64::max);
         let scale = xp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(err <= 1e-7 * scale, "max difference {err:e} of {scale:e}");
+    }
+}
+
+/// Guards `drop`: the factorised copy keeps row sums and symmetry, and
+/// ICCG with it (with and without deflation) still reaches the tolerance on
+/// the full matrix, to the same solution.
+#[test]
+fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
+    let a = mps_like(40, 30, 1e-3);
+    let mut cut = Vec::new();
+    let mut s = CsrMatrix::default();
+    super::iccg::sparsify(&a, 0.25, &mut cut, &mut s);
+    // re = 2.1: the four neighbours at distance 2 (w = 0.05 against 1.1 at
+    // distance 1) fall below the cut, so 9 of 13 entries per inner row stay.
+    assert!(s.nnz() * 10 < a.nnz() * 8, "{} of {}", s.nnz(), a.nnz());
+    assert_eq!(s.asymmetry(), 0.0);
+    for i in 0..a.n {
+        let (sa, ss) = (
+            a.row(i).1.iter().sum::<f64>(),
+            s.row(i).1.iter().sum::<f64>(),
+        );
+        assert!(
+            (sa - ss).abs() <= 1e-12 * a.diag(i),
+            "row {i}: {sa} vs {ss}"
+        );
+    }
+    let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).cos()).collect();
+    let solve = |drop: f64, deflation: bool| {
+        let mut x = vec![0.0; a.n];
+        let st = Iccg::new(IccgParams {
+            rel_tol: 1e-10,
+            max_iter: 5000,
+            ranges: 2,
+            deflation,
+            drop,
+        })
+        .solve(&a, &b, &mut x)
+        .unwrap();
+        (st, x)
+    };
+    let (_, x0) = solve(0.0, false);
+    let scale = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for deflation in [false, true] {
+        let (st, x) = solve(0.25, deflation);
+        assert!(st.rel_residual <= 1e-10, "{}", st.rel_residual);
+        let err = x
+            .iter()
+            .zip(&x0)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            err <= 1e-7 * scale,
+            "deflation {deflation}: {err:e} of {scale:e}"
+        );
     }
 }

@@ -56,7 +56,7 @@ pub(super) fn assemble(
     // The Laplacian's pair weights and coefficient: 2d/(λn⁰) w (eq. 7) or
     // (1/n⁰)(w'' + (d − 3) w'/r) (higher order, Khayyer & Gotoh 2010).
     let (wl, coef) = match ps.cfg.laplacian {
-        LaplacianModel::Standard => (&pairs.w_lap[..], c.laplacian_coef / c.rho),
+        LaplacianModel::Standard => (pairs.w_lap(), c.laplacian_coef / c.rho),
         LaplacianModel::HigherOrder => (&pairs.w_hl[..], 1.0 / (c.lattice_laplacian.n0 * c.rho)),
     };
     let alpha = ps.cfg.compressibility / (dt * dt);

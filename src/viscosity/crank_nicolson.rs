@@ -108,7 +108,9 @@ impl Viscosity for CrankNicolson {
                 *s = if kind[i] == Kind::Fluid {
                     pairs
                         .range(i)
-                        .map(|k| wall_factor(wall, input, k, pairs.j[k] as usize) * pairs.w_lap[k])
+                        .map(|k| {
+                            wall_factor(wall, input, k, pairs.j[k] as usize) * pairs.w_lap()[k]
+                        })
                         .sum()
                 } else {
                     0.0
@@ -125,7 +127,7 @@ impl Viscosity for CrankNicolson {
             pairs,
             unk,
             |_| true,
-            |k| -half * pairs.w_lap[k],
+            |k| -half * pairs.w_lap()[k],
             |i| 1.0 + half * sum_w[i],
         );
         let n = unk.len();
@@ -147,7 +149,7 @@ impl Viscosity for CrankNicolson {
                     let (mut lx, mut ly, mut wx, mut wy) = (0.0, 0.0, 0.0, 0.0);
                     for k in pairs.range(i) {
                         let j = pairs.j[k] as usize;
-                        let w = wall_factor(wall, input, k, j) * pairs.w_lap[k];
+                        let w = wall_factor(wall, input, k, j) * pairs.w_lap()[k];
                         let uj = vel[j];
                         lx += (uj[0] - ui[0]) * w;
                         ly += (uj[1] - ui[1]) * w;

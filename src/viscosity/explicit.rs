@@ -120,7 +120,7 @@ impl Viscosity for Explicit {
                     for k in pairs.range(i) {
                         let j = pairs.j[k] as usize;
                         let uj = cur[j];
-                        let w = wall_factor(self.wall, input, k, j) * pairs.w_lap[k];
+                        let w = wall_factor(self.wall, input, k, j) * pairs.w_lap()[k];
                         lx += (uj[0] - ui[0]) * w;
                         ly += (uj[1] - ui[1]) * w;
                     }

@@ -133,7 +133,7 @@ pub fn stability_number(input: &PredictorInput, model: WallModel) -> Real {
         }
         let mut s = 0.0;
         for k in input.pairs.range(i) {
-            s += wall_factor(model, input, k, input.pairs.j[k] as usize) * input.pairs.w_lap[k];
+            s += wall_factor(model, input, k, input.pairs.j[k] as usize) * input.pairs.w_lap()[k];
         }
         c * s
     })
