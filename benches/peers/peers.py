@@ -114,6 +114,9 @@ def run_mps_basic(exe: Path, case: Path, threads: int, tolerance):
     steps = [float(tok.split("=")[1].rstrip("s/step"))
              for line in p.stdout.splitlines() for tok in line.split() if tok.startswith("last=")]
     its = [int(line.split()[2]) for line in p.stderr.splitlines() if line.startswith("pressure-solve iterations")]
+    if not steps or not its:
+        sys.exit("error: no per-step times (`last=`) or iteration counts in MPS-Basic's output; "
+                 "its output format changed")
     # The front: the furthest fluid particle still inside the domain, from the last output.
     last = sorted((out / "csv").glob("output_*.csv"))[-1]
     with open(last) as f:
@@ -192,10 +195,12 @@ def main():
                  f"({probe} ms per step): the OpenMP build did not take, or other work shares the cores "
                  "(OpenMP threads spin while they wait); run it on a quiet machine")
 
-    plain = sets + ["variant.pressure.solver.deflation=false"]
+    # Plain ICCG: IC(0) of the full matrix, no deflation (the shipped
+    # solver before this benchmark existed).
+    plain = sets + ["variant.pressure.solver.deflation=false", "variant.pressure.solver.drop=0"]
     configs = [
         ("mps_basic", f"BiCGSTAB to {tol:g}", lambda t: run_mps_basic(exe, case, t, tol)),
-        ("mpslab", f"deflated ICCG to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, sets, t, tol)),
+        ("mpslab", f"deflated ICCG (drop 0.25) to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, sets, t, tol)),
         ("mpslab", f"ICCG to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, plain, t, tol)),
         ("mps_basic", "BiCGSTAB to its default (2.2e-16)", lambda t: run_mps_basic(exe, case, t, None)),
     ]

@@ -1,5 +1,11 @@
 use super::cg::{pcg, PcgWork};
 use super::deflation::Deflation;
+use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
+use crate::choice::{Build, Choice, ChoiceInfo, Param, Range};
+use crate::par::DisjointWriter;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
 
 /// Strength threshold of the deflation's aggregates: a neighbour is strong
 /// when |a_ij| ≥ this times the row's largest off-diagonal. With the
@@ -9,12 +15,6 @@ use super::deflation::Deflation;
 /// 0.8 gave 274 / 458 / 808 / 1216 aggregates and 18.8 / 15.6 / 12.1 / 11.6
 /// iterations (49.3 without deflation); 0.5 was the cheapest per step.
 const DEFLATION_STRENGTH: f64 = 0.5;
-use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
-use crate::choice::{Build, Choice, ChoiceInfo, Param, Range};
-use crate::par::DisjointWriter;
-use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Parameters of IC(0)-preconditioned CG (`kind = "iccg"`).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
@@ -707,9 +707,11 @@ impl LinearSolver for Iccg {
                 Some(|r: &[f64], z: &mut [f64]| ic.apply(r, z)),
             )?,
             Some(d) => {
-                if x.iter().all(|v| v.is_finite()) {
-                    d.correct_start(a, b, x);
+                // The deflated start (Zᵀ r₀ = 0) from a finite guess.
+                if x.iter().any(|v| !v.is_finite()) {
+                    x.iter_mut().for_each(|v| *v = 0.0);
                 }
+                d.correct_start(a, b, x);
                 pcg(
                     "iccg",
                     a,
