@@ -494,7 +494,10 @@ pub fn measure_large() {
     );
     for &(name, sets) in &[
         ("mps_basic", &[][..]),
-        ("mps_basic", &["pressure.solver.deflation=false"][..]),
+        (
+            "mps_basic",
+            &["pressure.solver.deflation=false", "pressure.solver.drop=0"][..],
+        ),
     ] {
         for &l0 in &LARGE_L0 {
             let mut cfg = mpslab::config::load_scene(
