@@ -88,26 +88,16 @@ pub fn assemble(
     diag: impl Fn(usize) -> f64 + Sync,
 ) {
     let n = unk.len();
-    a.row_ptr.resize(n + 1, 0);
-    a.row_ptr[0] = 0;
-    a.row_ptr[1..]
-        .par_iter_mut()
-        .with_min_len(512)
-        .enumerate()
-        .for_each(|(u, c)| {
-            let i = unk.particle[u] as usize;
-            let mut m = 1u32;
-            for k in pairs.range(i) {
-                if unk.index[pairs.j[k] as usize] != NONE && couples(k) {
-                    m += 1;
-                }
+    let nnz = crate::linsolve::row_pointers(&mut a.row_ptr, n, |u| {
+        let i = unk.particle[u] as usize;
+        let mut m = 1u32;
+        for k in pairs.range(i) {
+            if unk.index[pairs.j[k] as usize] != NONE && couples(k) {
+                m += 1;
             }
-            *c = m;
-        });
-    for u in 0..n {
-        a.row_ptr[u + 1] += a.row_ptr[u];
-    }
-    let nnz = a.row_ptr[n] as usize;
+        }
+        m
+    });
     a.reset(n, nnz);
     a.fill_rows(|u, cols, vals| {
         let i = unk.particle[u] as usize;

@@ -151,12 +151,19 @@ pub fn write(name: &str, text: &str) {
 }
 
 pub fn read_csv(name: &str) -> Vec<Vec<String>> {
-    let text = std::fs::read_to_string(out_dir().join(name))
-        .unwrap_or_else(|e| panic!("{name}: {e}; run without MPSLAB_PERF=render first"));
-    text.lines()
-        .skip(1)
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect()
+    read_optional_csv(name)
+        .unwrap_or_else(|| panic!("{name}: not readable; run without MPSLAB_PERF=render first"))
+}
+
+/// A CSV the report reads only when its section was measured (None when absent).
+pub fn read_optional_csv(name: &str) -> Option<Vec<Vec<String>>> {
+    let text = std::fs::read_to_string(out_dir().join(name)).ok()?;
+    Some(
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect(),
+    )
 }
 
 pub fn f(s: &str) -> f64 {

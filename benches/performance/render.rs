@@ -222,15 +222,9 @@ fn ablation(md: &mut String, d: &Data) {
 /// The cost of each accuracy option (`options.csv`, measured on its own
 /// with `MPSLAB_PERF=options` or with the rest).
 fn options(md: &mut String) {
-    let path = out_dir().join("options.csv");
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    let Some(rows) = read_optional_csv("options.csv") else {
         return;
     };
-    let rows: Vec<Vec<String>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
     let rev = rows.first().map_or("?".to_string(), |r| r[9].clone());
     let _ = writeln!(
         md,
@@ -266,14 +260,9 @@ fn options(md: &mut String) {
 
 /// Whole steps from 10⁴ to 10⁶ particles (large.csv, `MPSLAB_PERF=large`).
 fn large(md: &mut String) {
-    let Ok(text) = std::fs::read_to_string(out_dir().join("large.csv")) else {
+    let Some(rows) = read_optional_csv("large.csv") else {
         return;
     };
-    let rows: Vec<Vec<String>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
     let _ = writeln!(
         md,
         "\n## Up to 10⁶ particles (the dam break, whole steps)\n"

@@ -1,6 +1,23 @@
 use crate::par::DisjointWriter;
 use rayon::prelude::*;
 
+/// Row pointers from row lengths: `ptr` = [0, len(0), len(0) + len(1), …]
+/// (n + 1 entries), the lengths counted in parallel; returns the total.
+/// The one pass every CSR builder here starts with.
+pub fn row_pointers(ptr: &mut Vec<u32>, n: usize, len: impl Fn(usize) -> u32 + Sync) -> usize {
+    ptr.resize(n + 1, 0);
+    ptr[0] = 0;
+    ptr[1..]
+        .par_iter_mut()
+        .with_min_len(1024)
+        .enumerate()
+        .for_each(|(i, l)| *l = len(i));
+    for i in 0..n {
+        ptr[i + 1] += ptr[i];
+    }
+    ptr[n] as usize
+}
+
 /// A square sparse matrix in compressed sparse row form with sorted column
 /// indices. `u32` indices: they were the fastest in SpMV here (NUMERICS.md).
 ///

@@ -204,22 +204,12 @@ impl Ic0 {
         let separator = self.separator();
         let (order, position, shape) = (&self.order, &self.position, &self.shape);
         // Row lengths of L by positions.
-        self.l_ptr.resize(n + 1, 0);
-        self.l_ptr[0] = 0;
-        self.l_ptr[1..]
-            .par_iter_mut()
-            .with_min_len(2048)
-            .enumerate()
-            .for_each(|(p, len)| {
-                let i = order[p] as usize;
-                let mut count = 0;
-                for_lower(a.row(i).0, i, shape, |_| count += 1);
-                *len = count;
-            });
-        for p in 0..n {
-            self.l_ptr[p + 1] += self.l_ptr[p];
-        }
-        let nnz = self.l_ptr[n] as usize;
+        let nnz = super::row_pointers(&mut self.l_ptr, n, |p| {
+            let i = order[p] as usize;
+            let mut count = 0;
+            for_lower(a.row(i).0, i, shape, |_| count += 1);
+            count
+        });
         self.l_col.resize(nnz, 0);
         self.l_val.resize(nnz, 0.0);
         self.inv_diag.resize(n, 0.0);
@@ -616,20 +606,10 @@ pub(super) fn sparsify(a: &CsrMatrix, drop: f64, cut: &mut Vec<f64>, out: &mut C
     let cut: &[f64] = cut;
     let keep = |i: usize, j: u32, x: f64| j as usize == i || x.abs() >= cut[i].min(cut[j as usize]);
     out.n = n;
-    out.row_ptr.resize(n + 1, 0);
-    out.row_ptr[0] = 0;
-    out.row_ptr[1..]
-        .par_iter_mut()
-        .with_min_len(1024)
-        .enumerate()
-        .for_each(|(i, len)| {
-            let (c, v) = a.row(i);
-            *len = c.iter().zip(v).filter(|(&j, &x)| keep(i, j, x)).count() as u32;
-        });
-    for i in 0..n {
-        out.row_ptr[i + 1] += out.row_ptr[i];
-    }
-    let nnz = out.row_ptr[n] as usize;
+    let nnz = super::row_pointers(&mut out.row_ptr, n, |i| {
+        let (c, v) = a.row(i);
+        c.iter().zip(v).filter(|(&j, &x)| keep(i, j, x)).count() as u32
+    });
     out.col.resize(nnz, 0);
     out.val.resize(nnz, 0.0);
     out.fill_rows(|i, oc, ov| {

@@ -16,7 +16,7 @@ mod iccg;
 
 pub use cg::{Cg, CgParams};
 pub use cholesky::{Cholesky, CholeskyParams};
-pub use csr::CsrMatrix;
+pub use csr::{row_pointers, CsrMatrix};
 pub use iccg::{Ic0, Iccg, IccgParams};
 
 use crate::choice::{Param, Range};
