@@ -199,17 +199,18 @@ fn ablation(md: &mut String, d: &Data) {
          Optimisations that are no longer switches (the fused CSR assembly, the allocation-free step, \
          the IC(0) cut into parallel ranges) are timed as stages below.\n"
     );
-    let _ = writeln!(md, "| configuration | overrides | threads | median step (ms) | × shipped | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| configuration | overrides | c (m/s) | threads | median step (ms) | × shipped | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|---|");
     for r in ab.iter() {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} |",
+            "| {} | {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} |",
             r[0],
             if r[2].is_empty() {
                 "–".into()
             } else {
                 format!("`{}`", r[2].replace(';', ","))
             },
+            c_of(&r[1], &r[2]),
             r[3],
             f(&r[5]),
             f(&r[6]),
@@ -217,6 +218,21 @@ fn ablation(md: &mut String, d: &Data) {
             f(&r[8])
         );
     }
+}
+
+/// The effective sound speed √(γ/(ρα)) of a CSV row's variant with its
+/// overrides (stored space-separated, commas as ';'). Solver and neighbour
+/// overrides do not enter c and are skipped (old rows carry names, like
+/// `pressure.solver.blocks`, that today's files spell differently).
+fn c_of(name: &str, overrides: &str) -> String {
+    let o = overrides.replace(';', ",");
+    let sets: Vec<&str> = o
+        .split(' ')
+        .filter(|s| {
+            !s.is_empty() && !s.starts_with("pressure.solver") && !s.starts_with("neighbours.")
+        })
+        .collect();
+    mpslab::studies::variant_table::sound_speed_cell(&variant(name, &sets), 1000.0)
 }
 
 /// The cost of each accuracy option (`options.csv`, measured on its own
@@ -239,17 +255,18 @@ fn options(md: &mut String) {
          Measured at revision {rev} (`MPSLAB_PERF=options cargo bench --bench performance`).\n",
         rows.first().map_or("?".to_string(), |r| r[4].clone())
     );
-    let _ = writeln!(md, "| option | overrides | median step (ms) | × fast | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| option | overrides | c (m/s) | median step (ms) | × fast | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|");
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             r[0],
             if r[2].is_empty() {
                 "–".into()
             } else {
                 format!("`{}`", r[2].replace(';', ","))
             },
+            c_of(&r[1], &r[2]),
             f(&r[5]),
             f(&r[6]),
             f(&r[7]),
