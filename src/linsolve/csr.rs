@@ -98,6 +98,16 @@ impl CsrMatrix {
             .for_each(|(i, ri)| *ri = b[i] - self.row_dot(i, x));
     }
 
+    /// Largest |a_ij| over row i's off-diagonal entries (0 for a row
+    /// without any): the scale of the strength and drop tests.
+    pub fn max_off_diagonal(&self, i: usize) -> f64 {
+        let (c, v) = self.row(i);
+        c.iter()
+            .zip(v)
+            .filter(|(&j, _)| j as usize != i)
+            .fold(0.0f64, |m, (_, &x)| m.max(x.abs()))
+    }
+
     /// The diagonal entry of row `i` (0 when absent).
     pub fn diag(&self, i: usize) -> f64 {
         let (c, v) = self.row(i);

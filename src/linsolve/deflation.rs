@@ -42,8 +42,9 @@ pub struct Deflation {
     /// Dense accumulator over aggregates and the list of touched ones.
     acc: Vec<f64>,
     touched: Vec<u32>,
+    /// A coarse vector, and a fine one for the start's residual.
     rc: Vec<f64>,
-    ay: Vec<f64>,
+    residual: Vec<f64>,
     fill: Vec<u32>,
 }
 
@@ -54,7 +55,7 @@ impl Deflation {
         let n = a.n;
         self.aggregate(a, theta);
         let nc = self.agg_ptr.len() - 1;
-        // Zᵀ A by coarse rows (columns are fine rows, sorted), then E = (Zᵀ A) Z.
+        // Zᵀ A by coarse rows (columns are fine rows), then E = (Zᵀ A) Z.
         self.acc.clear();
         self.acc.resize(n.max(nc), 0.0);
         self.zta_ptr.clear();
@@ -110,7 +111,7 @@ impl Deflation {
             c.row_ptr.push(c.col.len() as u32);
         }
         self.rc.resize(nc, 0.0);
-        self.ay.resize(n, 0.0);
+        self.residual.resize(n, 0.0);
         self.chol.factorise(&self.coarse)?;
         Ok(())
     }
@@ -119,21 +120,12 @@ impl Deflation {
         let n = a.n;
         self.agg.clear();
         self.agg.resize(n, FREE);
-        let strong_cut = |i: usize| -> f64 {
-            let (c, v) = a.row(i);
-            let m = c
-                .iter()
-                .zip(v)
-                .filter(|(&j, _)| j as usize != i)
-                .fold(0.0f64, |m, (_, &x)| m.max(x.abs()));
-            theta * m
-        };
         let mut nc = 0u32;
         for i in 0..n {
             if self.agg[i] != FREE {
                 continue;
             }
-            let cut = strong_cut(i);
+            let cut = theta * a.max_off_diagonal(i);
             let (c, v) = a.row(i);
             let free = c
                 .iter()
@@ -200,20 +192,25 @@ impl Deflation {
                     .map(|&i| r[i as usize])
                     .sum();
             });
+        self.solve_and_prolong(x, 1.0);
+    }
+
+    /// x += sign · Z E⁻¹ rc, with the coarse right-hand side in `rc`.
+    fn solve_and_prolong(&mut self, x: &mut [f64], sign: f64) {
         self.chol.solve_in_place(&mut self.rc);
         let (agg, rc) = (&self.agg, &self.rc);
         x.par_iter_mut()
             .with_min_len(1024)
             .enumerate()
-            .for_each(|(i, xi)| *xi += rc[agg[i] as usize]);
+            .for_each(|(i, xi)| *xi += sign * rc[agg[i] as usize]);
     }
 
     /// The deflated start: x ← x + Q (b − A x).
     pub fn correct_start(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) {
-        let mut r = std::mem::take(&mut self.ay);
+        let mut r = std::mem::take(&mut self.residual);
         a.residual(b, x, &mut r);
         self.add_coarse(&r, x);
-        self.ay = r;
+        self.residual = r;
     }
 
     /// z ← z − Z E⁻¹ (Zᵀ A) z, after z = M⁻¹ r: the search directions stay
@@ -233,11 +230,6 @@ impl Deflation {
                     .map(|(&i, &v)| v * zr[i as usize])
                     .sum();
             });
-        self.chol.solve_in_place(&mut self.rc);
-        let (agg, rc) = (&self.agg, &self.rc);
-        z.par_iter_mut()
-            .with_min_len(1024)
-            .enumerate()
-            .for_each(|(i, zi)| *zi -= rc[agg[i] as usize]);
+        self.solve_and_prolong(z, -1.0);
     }
 }

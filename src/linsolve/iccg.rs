@@ -594,15 +594,7 @@ pub(super) fn sparsify(a: &CsrMatrix, drop: f64, cut: &mut Vec<f64>, out: &mut C
     cut.par_iter_mut()
         .with_min_len(1024)
         .enumerate()
-        .for_each(|(i, c)| {
-            let (cols, v) = a.row(i);
-            *c = drop
-                * cols
-                    .iter()
-                    .zip(v)
-                    .filter(|(&j, _)| j as usize != i)
-                    .fold(0.0f64, |m, (_, &x)| m.max(x.abs()));
-        });
+        .for_each(|(i, c)| *c = drop * a.max_off_diagonal(i));
     let cut: &[f64] = cut;
     let keep = |i: usize, j: u32, x: f64| j as usize == i || x.abs() >= cut[i].min(cut[j as usize]);
     out.n = n;
@@ -676,36 +668,28 @@ impl LinearSolver for Iccg {
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let ic = &self.ic;
-        let iterations = match self.deflation.as_mut() {
-            None => pcg(
-                "iccg",
-                a,
-                b,
-                x,
-                &self.params.iterative(),
-                &mut self.work,
-                Some(|r: &[f64], z: &mut [f64]| ic.apply(r, z)),
-            )?,
-            Some(d) => {
-                // The deflated start (Zᵀ r₀ = 0) from a finite guess.
-                if x.iter().any(|v| !v.is_finite()) {
-                    x.iter_mut().for_each(|v| *v = 0.0);
-                }
-                d.correct_start(a, b, x);
-                pcg(
-                    "iccg",
-                    a,
-                    b,
-                    x,
-                    &self.params.iterative(),
-                    &mut self.work,
-                    Some(|r: &[f64], z: &mut [f64]| {
-                        ic.apply(r, z);
-                        d.project(z);
-                    }),
-                )?
+        let mut deflation = self.deflation.as_mut();
+        if let Some(d) = deflation.as_deref_mut() {
+            // The deflated start (Zᵀ r₀ = 0) from a finite guess.
+            if x.iter().any(|v| !v.is_finite()) {
+                x.iter_mut().for_each(|v| *v = 0.0);
             }
-        };
+            d.correct_start(a, b, x);
+        }
+        let iterations = pcg(
+            "iccg",
+            a,
+            b,
+            x,
+            &self.params.iterative(),
+            &mut self.work,
+            Some(|r: &[f64], z: &mut [f64]| {
+                ic.apply(r, z);
+                if let Some(d) = deflation.as_deref_mut() {
+                    d.project(z);
+                }
+            }),
+        )?;
         let solve_seconds = t1.elapsed().as_secs_f64();
         Ok(SolveStats {
             n: a.n,
