@@ -92,20 +92,22 @@ wall = [ { min = [-0.2, -0.08], max = [0.2, 0.0] } ]
 /// Guards the collision effect: a four-particle drop thrown at a floor has
 /// no pressure to hold it off (all its particles are free-surface, p = 0),
 /// so pairs come closer than 0.5 l0 unless the collision model acts.
+/// 80 steps of `scene_text` with `variant_text`, and the most particle
+/// pairs closer than 0.5 l0 seen after any step.
+fn run_close(scene_text: &str, variant_text: &str) -> (mpslab::sim::Simulation, usize) {
+    let mut sim = sim(&scene(scene_text, &[]), &variant(variant_text));
+    let mut worst = 0;
+    for _ in 0..80 {
+        sim.step().unwrap();
+        worst = worst.max(sim.close_pairs(0.5));
+    }
+    (sim, worst)
+}
+
 #[test]
 fn collision_runs_only_when_named_and_keeps_pairs_apart() {
-    let run_close = |text: &str| {
-        let s = scene(text, &[]);
-        let mut sim = sim(&s, &variant(VARIANT_STD));
-        let mut worst = 0;
-        for _ in 0..80 {
-            sim.step().unwrap();
-            worst = worst.max(sim.close_pairs(0.5));
-        }
-        (sim, worst)
-    };
-    let (with, close_with) = run_close(DROP);
-    let (without, close_without) = run_close(&DROP.replace("collision = {}", ""));
+    let (with, close_with) = run_close(DROP, VARIANT_STD);
+    let (without, close_without) = run_close(&DROP.replace("collision = {}", ""), VARIANT_STD);
     assert_eq!(stage_calls(&with, "collision"), 80);
     assert_eq!(stage_calls(&without, "collision"), 0);
     assert_eq!(close_with, 0);
@@ -119,23 +121,14 @@ fn collision_runs_only_when_named_and_keeps_pairs_apart() {
 #[test]
 fn dynamic_stabilisation_replaces_collision_only_where_the_scene_names_it() {
     let ds = format!("{VARIANT_STD}\n[stabilisation]\nkind = \"dynamic\"\n");
-    let go = |text: &str| {
-        let mut sim = sim(&scene(text, &[]), &variant(&ds));
-        let mut worst = 0;
-        for _ in 0..80 {
-            sim.step().unwrap();
-            worst = worst.max(sim.close_pairs(0.5));
-        }
-        (sim, worst)
-    };
-    let (with, close_with) = go(DROP);
+    let (with, close_with) = run_close(DROP, &ds);
     assert_eq!(stage_calls(&with, "dynamic_stabilisation"), 80);
     assert_eq!(stage_calls(&with, "collision"), 0);
     assert_eq!(
         close_with, 0,
         "DS keeps pairs beyond 0.8 l0, so beyond 0.5 l0"
     );
-    let (without, _) = go(&DROP.replace("collision = {}", ""));
+    let (without, _) = run_close(&DROP.replace("collision = {}", ""), &ds);
     assert_eq!(stage_calls(&without, "dynamic_stabilisation"), 0);
     assert_eq!(stage_calls(&without, "collision"), 0);
 }
