@@ -106,6 +106,8 @@ pub struct StepCost {
     pub median_ms: f64,
     pub stages: Vec<(String, f64)>,
     pub iterations: f64,
+    /// Pressure unknowns of the last timed step.
+    pub unknowns: usize,
 }
 
 /// Time `steps` steps of `v` from the state `ck`, on `pool`. Err when the
@@ -118,21 +120,23 @@ pub fn time_steps(
     v: &VariantConfig,
     steps: usize,
 ) -> Result<StepCost, String> {
-    pool.install(|| time_sim(&mut from(built, ck, v), steps))
+    pool.install(|| time_sim(&mut from(built, ck, v), 3, steps))
 }
 
-pub fn time_sim(sim: &mut Simulation, steps: usize) -> Result<StepCost, String> {
-    for _ in 0..3 {
+/// `warmup` untimed steps, then `steps` timed ones.
+pub fn time_sim(sim: &mut Simulation, warmup: usize, steps: usize) -> Result<StepCost, String> {
+    for _ in 0..warmup {
         sim.step().map_err(|e| e.to_string())?;
     }
     sim.timers = Default::default();
     let mut ms = Vec::with_capacity(steps);
-    let mut it = 0.0;
+    let (mut it, mut unknowns) = (0.0, 0);
     for _ in 0..steps {
         let t = Instant::now();
         let r = sim.step().map_err(|e| e.to_string())?;
         ms.push(1e3 * t.elapsed().as_secs_f64());
         it += r.pressure.solve.iterations as f64;
+        unknowns = r.pressure.solve.n;
     }
     Ok(StepCost {
         median_ms: median(ms),
@@ -143,6 +147,7 @@ pub fn time_sim(sim: &mut Simulation, steps: usize) -> Result<StepCost, String> 
             .map(|(n, t)| (n.clone(), 1e3 * t.seconds / steps as f64))
             .collect(),
         iterations: it / steps as f64,
+        unknowns,
     })
 }
 
@@ -153,6 +158,21 @@ pub fn write(name: &str, text: &str) {
 pub fn read_csv(name: &str) -> Vec<Vec<String>> {
     read_optional_csv(name)
         .unwrap_or_else(|| panic!("{name}: not readable; run without MPSLAB_PERF=render first"))
+}
+
+/// A configuration's overrides as one CSV cell: space-separated, commas as
+/// ';' (an override's value may hold commas, none holds a space).
+pub fn overrides_cell(sets: &[&str]) -> String {
+    sets.join(" ").replace(',', ";")
+}
+
+/// The overrides written by [`overrides_cell`], back as `key=value` strings.
+pub fn overrides_of_cell(cell: &str) -> Vec<String> {
+    cell.replace(';', ",")
+        .split(' ')
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect()
 }
 
 /// A CSV the report reads only when its section was measured (None when absent).

@@ -126,7 +126,7 @@ fn options(two: &rayon::ThreadPool, built: &Scene, ck: &mpslab::io::checkpoint::
         let _ = writeln!(
             csv,
             "{label},{name},{},2,{n},{:.3},{:.3},{:.1},{:.3},{}",
-            sets.join(" ").replace(',', ";"),
+            overrides_cell(sets),
             c.ms,
             c.ratio,
             c.iterations,
@@ -376,7 +376,7 @@ fn ablation(
         let _ = writeln!(
             ab,
             "{label},{name},{},{threads},{n},{:.3},{:.3},{:.1},{:.3},{:.3}",
-            sets.join(" ").replace(',', ";"),
+            overrides_cell(sets),
             c.ms,
             c.ratio,
             c.iterations,
@@ -407,6 +407,7 @@ fn interleaved(
                     median_ms: f64::NAN,
                     stages: Vec::new(),
                     iterations: f64::NAN,
+                    unknowns: 0,
                 }
             }));
         }
@@ -519,22 +520,15 @@ pub fn measure_large() {
                 format!("{name} ({})", sets.join(" "))
             };
             eprintln!("large: {label}, l0 = {l0}, {n} particles");
-            let (ms, it, solve, unknowns) = two.install(|| {
-                let mut sim = Simulation::new(&built, &v);
-                sim.step().unwrap();
-                let (mut ms, mut it, mut solve, mut unk) = (Vec::new(), 0.0, 0.0, 0usize);
-                for _ in 0..3 {
-                    let t = std::time::Instant::now();
-                    let r = sim.step().unwrap();
-                    ms.push(1e3 * t.elapsed().as_secs_f64());
-                    it += r.pressure.solve.iterations as f64 / 3.0;
-                    solve += 1e3
-                        * (r.pressure.solve.setup_seconds + r.pressure.solve.solve_seconds)
-                        / 3.0;
-                    unk = r.pressure.solve.n;
-                }
-                (median(ms), it, solve, unk)
-            });
+            let c = two
+                .install(|| time_sim(&mut Simulation::new(&built, &v), 1, 3))
+                .unwrap();
+            let solve = c
+                .stages
+                .iter()
+                .find(|s| s.0 == "linear_solve")
+                .map_or(f64::NAN, |s| s.1);
+            let (ms, it, unknowns) = (c.median_ms, c.iterations, c.unknowns);
             let rss = mpslab::run::record::peak_rss_mib();
             let _ = writeln!(
                 csv,

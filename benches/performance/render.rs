@@ -208,7 +208,7 @@ fn ablation(md: &mut String, d: &Data) {
             if r[2].is_empty() {
                 "–".into()
             } else {
-                format!("`{}`", r[2].replace(';', ","))
+                format!("`{}`", overrides_of_cell(&r[2]).join(" "))
             },
             c_of(&r[1], &r[2]),
             r[3],
@@ -225,12 +225,11 @@ fn ablation(md: &mut String, d: &Data) {
 /// overrides do not enter c and are skipped (old rows carry names, like
 /// `pressure.solver.blocks`, that today's files spell differently).
 fn c_of(name: &str, overrides: &str) -> String {
-    let o = overrides.replace(';', ",");
+    let o = overrides_of_cell(overrides);
     let sets: Vec<&str> = o
-        .split(' ')
-        .filter(|s| {
-            !s.is_empty() && !s.starts_with("pressure.solver") && !s.starts_with("neighbours.")
-        })
+        .iter()
+        .map(String::as_str)
+        .filter(|s| !s.starts_with("pressure.solver") && !s.starts_with("neighbours."))
         .collect();
     mpslab::studies::variant_table::sound_speed_cell(&variant(name, &sets), 1000.0)
 }
@@ -264,7 +263,7 @@ fn options(md: &mut String) {
             if r[2].is_empty() {
                 "–".into()
             } else {
-                format!("`{}`", r[2].replace(';', ","))
+                format!("`{}`", overrides_of_cell(&r[2]).join(" "))
             },
             c_of(&r[1], &r[2]),
             f(&r[5]),
