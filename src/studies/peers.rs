@@ -20,7 +20,6 @@ use crate::scene::Scene;
 use crate::shifting::ShiftingChoice;
 use crate::viscosity::ViscosityConfig;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 /// A setting that differs between the two codes, and why it cannot match.
@@ -227,17 +226,15 @@ pub fn write_mps_basic_case(dir: &Path, case: &PeerCase) -> Result<(), PeerError
     std::fs::create_dir_all(dir)?;
     std::fs::write(dir.join("settings.yml"), &case.settings_yml)?;
     std::fs::write(dir.join("input.csv"), &case.particles_csv)?;
-    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut w =
+        csv::Writer::from_path(dir.join("mismatches.csv")).map_err(std::io::Error::other)?;
     w.write_record(["setting", "mpslab", "mps_basic"])
         .map_err(std::io::Error::other)?;
     for m in &case.mismatches {
         w.write_record([m.setting, &m.mpslab, &m.peer])
             .map_err(std::io::Error::other)?;
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| std::io::Error::other(e.to_string()))?;
-    std::fs::File::create(dir.join("mismatches.csv"))?.write_all(&bytes)?;
+    w.flush()?;
     Ok(())
 }
 
