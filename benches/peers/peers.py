@@ -99,7 +99,7 @@ def git_revision(path: Path) -> str:
 
 
 def run_mps_basic(exe: Path, case: Path, threads: int, tolerance):
-    out = case / f"out-mps-basic"
+    out = case / "out-mps-basic"
     if out.exists():
         shutil.rmtree(out)
     out.mkdir()
