@@ -143,6 +143,28 @@ impl<'a, T> DisjointWriter<'a, T> {
         assert!(range.start <= range.end && range.end <= self.len);
         std::slice::from_raw_parts_mut(self.ptr.add(range.start), range.end - range.start)
     }
+
+    /// The whole slice, to read.
+    /// # Safety
+    /// Nothing may write any of it while the returned slice lives.
+    #[inline(always)]
+    pub unsafe fn read(&self) -> &[T] {
+        std::slice::from_raw_parts(self.ptr, self.len)
+    }
+
+    /// The raw pointer, for kernels that index it themselves.
+    #[inline(always)]
+    pub fn as_mut_ptr(&self) -> *mut T {
+        self.ptr
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
 }
 
 #[cfg(test)]

@@ -197,10 +197,11 @@ def main():
 
     # Plain ICCG: IC(0) of the full matrix, no deflation (the shipped
     # solver before this benchmark existed).
-    plain = sets + ["variant.pressure.solver.deflation=false", "variant.pressure.solver.drop=0"]
+    plain = sets + ["variant.pressure.solver.deflation=false", "variant.pressure.solver.drop=0",
+                    'variant.pressure.solver.factor="ic0"']
     configs = [
         ("mps_basic", f"BiCGSTAB to {tol:g}", lambda t: run_mps_basic(exe, case, t, tol)),
-        ("mpslab", f"deflated ICCG (drop 0.25) to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, sets, t, tol)),
+        ("mpslab", f"deflated DIC-CG (drop 0.25) to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, sets, t, tol)),
         ("mpslab", f"ICCG to {tol:g}", lambda t: run_mpslab(mpslab, case, scene, variant, plain, t, tol)),
         ("mps_basic", "BiCGSTAB to its default (2.2e-16)", lambda t: run_mps_basic(exe, case, t, None)),
     ]
@@ -262,7 +263,7 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
         "Iterations are the mean per pressure solve. Each round runs every configuration once per thread count, "
         "the order alternating between rounds; a ratio compares runs of one round.",
         "",
-        "| round | threads | MPS-Basic 1e-8 (ms) | it. | mpslab deflated ICCG 1e-8 (ms) | it. | Dirichlet rows "
+        "| round | threads | MPS-Basic 1e-8 (ms) | it. | mpslab deflated DIC-CG 1e-8 (ms) | it. | Dirichlet rows "
         "| **ratio at equal tolerance** | mpslab plain ICCG 1e-8 (ms) | it. | ratio, plain ICCG "
         "| MPS-Basic default (ms) | it. | ratio at each code's default |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -271,19 +272,19 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
     for t in threads:
         for r in range(args.rounds):
             a = pick("mps_basic", "BiCGSTAB to 1e-08", t, r)
-            b = pick("mpslab", "deflated ICCG", t, r)
+            b = pick("mpslab", "deflated DIC-CG", t, r)
             p = pick("mpslab", "ICCG", t, r)
             c = pick("mps_basic", "BiCGSTAB to its default", t, r)
             if not (a and b and c and p):
                 continue
             ra, rc = a["ms_per_step"] / b["ms_per_step"], c["ms_per_step"] / b["ms_per_step"]
             rp = a["ms_per_step"] / p["ms_per_step"]
-            summary.setdefault(t, []).append((ra, rc, b["ms_per_step"], rp))
+            summary.setdefault(t, []).append((ra, rc, b["ms_per_step"], rp, a["ms_per_step"]))
             lines.append(f"| {r} | {t} | {a['ms_per_step']:.1f} | {a['iterations']:.0f} | {b['ms_per_step']:.1f} | "
                          f"{b['iterations']:.1f} | {b['dirichlet_rows']:.0f} | **{ra:.2f}×** | {p['ms_per_step']:.1f} | "
                          f"{p['iterations']:.1f} | {rp:.2f}× | {c['ms_per_step']:.1f} | {c['iterations']:.0f} | "
                          f"{rc:.2f}× |")
-    lines += ["", "| threads | median ratio at equal tolerance, deflated ICCG (range) | plain ICCG "
+    lines += ["", "| threads | median ratio at equal tolerance, deflated DIC-CG (range) | plain ICCG "
                   "| median ratio at each code's default | target ≥ 4× at equal tolerance |",
               "|---|---|---|---|---|"]
     for t, v in summary.items():
@@ -296,7 +297,9 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
     if len(summary) > 1:
         t1, t2 = min(summary), max(summary)
         ours = statistics.median(x[2] for x in summary[t1]) / statistics.median(x[2] for x in summary[t2])
-        lines += ["", f"mpslab on {t2} threads against {t1}: {ours:.2f}× (medians over rounds; target ≥ 1.8×). "
+        theirs = statistics.median(x[4] for x in summary[t1]) / statistics.median(x[4] for x in summary[t2])
+        lines += ["", f"mpslab on {t2} threads against {t1}: {ours:.2f}× (medians over rounds; target ≥ 1.8×); "
+                      f"MPS-Basic at 1e-8: {theirs:.2f}×. "
                       f"MPS-Basic's OpenMP check before the rounds (40 steps at 1e-8): "
                       + ", ".join(f"{k} thread(s) {v:.1f} ms" for k, v in sorted(probe.items())) + "."]
     fronts = [(row["code"], row["front"]) for row in rows if row["front"] is not None and row["round"] == 0]

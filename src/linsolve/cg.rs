@@ -1,3 +1,4 @@
+use super::team::{self, Team};
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
 use crate::choice::{Build, Choice, ChoiceInfo};
 use crate::par::{self, DisjointWriter};
@@ -72,15 +73,7 @@ impl LinearSolver for Cg {
     }
     fn solve(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolveError> {
         let t = Instant::now();
-        let iterations = pcg(
-            "cg",
-            a,
-            b,
-            x,
-            &self.params,
-            &mut self.work,
-            None::<fn(&[f64], &mut [f64])>,
-        )?;
+        let iterations = pcg::<Identity>("cg", a, b, x, &self.params, &mut self.work, None)?;
         let solve_seconds = t.elapsed().as_secs_f64();
         Ok(SolveStats {
             n: a.n,
@@ -101,66 +94,48 @@ pub(super) struct PcgWork {
     z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
+    /// Per-chunk partial sums, two sets used in turn (a fast thread may
+    /// write the next reduction while a slow one still reads this one).
+    partials: Vec<f64>,
 }
 
-/// q = A p, returning p·q (one pass; chunked sum, deterministic).
-fn spmv_dot(a: &CsrMatrix, p: &[f64], q: &mut [f64]) -> f64 {
-    let wq = DisjointWriter::new(q);
-    par::chunked_sum(a.n, par::PAR_MIN_HEAVY, |rows| {
-        // SAFETY: chunks are disjoint row ranges.
-        let q = unsafe { wq.slice(rows.clone()) };
-        let mut s = 0.0;
-        for (k, i) in rows.enumerate() {
-            let acc = a.row_dot(i, p);
-            q[k] = acc;
-            s += p[i] * acc;
-        }
-        s
-    })
+/// A preconditioner applied by a team (see [`team`]): z = M⁻¹ r.
+pub(super) trait TeamPrecond: Sync {
+    /// Every thread of the team calls this with the same `r` (complete,
+    /// written by nobody during the call) and the same `z`; on return `z`
+    /// is complete for every thread (the call ends with a wait).
+    ///
+    /// # Safety
+    /// `z` has at least as many entries as `r`, and nobody else reads or
+    /// writes it during the call.
+    unsafe fn apply(&self, team: &Team, r: &[f64], z: &DisjointWriter<f64>);
 }
 
-/// x += α p, r −= α q, returning r·r (one pass).
-fn update_xr(alpha: f64, p: &[f64], q: &[f64], x: &mut [f64], r: &mut [f64]) -> f64 {
-    let (wx, wr) = (DisjointWriter::new(x), DisjointWriter::new(r));
-    par::chunked_sum(p.len(), par::PAR_MIN, |rows| {
-        // SAFETY: chunks are disjoint ranges.
-        let (x, r) = unsafe { (wx.slice(rows.clone()), wr.slice(rows.clone())) };
-        let mut s = 0.0;
-        for (k, i) in rows.enumerate() {
-            x[k] += alpha * p[i];
-            r[k] -= alpha * q[i];
-            s += r[k] * r[k];
-        }
-        s
-    })
+/// No preconditioner (M = I): plain CG.
+pub(super) enum Identity {}
+
+impl TeamPrecond for Identity {
+    unsafe fn apply(&self, _: &Team, _: &[f64], _: &DisjointWriter<f64>) {
+        match *self {}
+    }
 }
 
-/// p = z + β p.
-fn update_p(beta: f64, z: &[f64], p: &mut [f64]) {
-    let wp = DisjointWriter::new(p);
-    par::chunked_sum(z.len(), par::PAR_MIN, |rows| {
-        // SAFETY: chunks are disjoint ranges.
-        let p = unsafe { wp.slice(rows.clone()) };
-        for (k, i) in rows.enumerate() {
-            p[k] = z[i] + beta * p[k];
-        }
-        0.0
-    });
-}
-
-/// Preconditioned conjugate gradients; `precond(r, z)` applies z = M⁻¹ r
-/// (None: M = I). Returns the iteration count. Convergence: ‖r‖₂ ≤ rel_tol
-/// ‖b‖₂ on the recursive residual (the caller recomputes the true one for
-/// the record). Every reduction is chunked, so the iterates do not depend on
-/// the thread count.
-pub(super) fn pcg(
+/// Preconditioned conjugate gradients; `precond` applies z = M⁻¹ r (None:
+/// M = I). Returns the iteration count. Convergence: ‖r‖₂ ≤ rel_tol ‖b‖₂
+/// on the recursive residual (the caller recomputes the true one for the
+/// record).
+///
+/// The iterations run on a [`team`]: each thread owns the same chunks of
+/// rows in every phase, and every reduction is summed chunk by chunk in
+/// chunk order, so the iterates do not depend on the thread count.
+pub(super) fn pcg<P: TeamPrecond>(
     solver: &'static str,
     a: &CsrMatrix,
     b: &[f64],
     x: &mut [f64],
     params: &IterativeParams,
     w: &mut PcgWork,
-    mut precond: Option<impl FnMut(&[f64], &mut [f64])>,
+    precond: Option<&P>,
 ) -> Result<u32, SolveError> {
     let n = a.n;
     for v in [&mut w.r, &mut w.z, &mut w.p, &mut w.q] {
@@ -182,65 +157,135 @@ pub(super) fn pcg(
     }
     let tol = params.rel_tol * bnorm;
     a.residual(b, x, &mut w.r);
-    let mut rr = par::dot(&w.r, &w.r);
-    if rr.sqrt() <= tol {
+    let rr0 = par::dot(&w.r, &w.r);
+    if rr0.sqrt() <= tol {
         return Ok(0);
     }
-    let mut rz = match precond.as_mut() {
-        Some(m) => {
-            m(&w.r, &mut w.z);
-            w.p.copy_from_slice(&w.z);
-            par::dot(&w.r, &w.z)
-        }
-        None => {
-            w.p.copy_from_slice(&w.r);
-            rr
-        }
-    };
-    for it in 1..=params.max_iter {
-        let pq = spmv_dot(a, &w.p, &mut w.q);
-        if !(pq > 0.0) {
-            if pq.is_nan() {
-                return Err(SolveError::NonFinite {
+    let nc = n.div_ceil(team::CHUNK);
+    w.partials.resize(2 * nc, 0.0);
+    let (wx, wr, wz, wp, wq) = (
+        DisjointWriter::new(x),
+        DisjointWriter::new(&mut w.r),
+        DisjointWriter::new(&mut w.z),
+        DisjointWriter::new(&mut w.p),
+        DisjointWriter::new(&mut w.q),
+    );
+    let parts = DisjointWriter::new(&mut w.partials);
+    // SAFETY, for the whole team body: in every phase each thread writes
+    // only its own chunks of x, r, p, q (and its own partial slots) and
+    // reads whole vectors only where no thread writes them in that phase;
+    // phases are separated by waits. The preconditioner writes z under
+    // its own contract, between waits.
+    team::run(|team| unsafe {
+        // Partial sums of `f` over this thread's chunks into one set of
+        // slots, then the total over all chunks in chunk order.
+        let mut set = 0usize;
+        let mut reduce = |f: &dyn Fn(std::ops::Range<usize>) -> f64| -> f64 {
+            let off = (set & 1) * nc;
+            set += 1;
+            for (c, rows) in team.chunks(n) {
+                parts.slice(off + c..off + c + 1)[0] = f(rows);
+            }
+            team.wait();
+            team::total(&parts.read()[off..off + nc])
+        };
+        let dot_rz = |rows: std::ops::Range<usize>| {
+            let (r, z) = (wr.read(), wz.read());
+            rows.map(|i| r[i] * z[i]).sum::<f64>()
+        };
+        let mut rz = match precond {
+            Some(m) => {
+                m.apply(team, wr.read(), &wz);
+                reduce(&|rows| {
+                    let (r, z) = (wr.read(), wz.read());
+                    let p = wp.slice(rows.clone());
+                    let mut s = 0.0;
+                    for (k, i) in rows.enumerate() {
+                        p[k] = z[i];
+                        s += r[i] * z[i];
+                    }
+                    s
+                })
+            }
+            None => reduce(&|rows| {
+                let r = wr.read();
+                wp.slice(rows.clone()).copy_from_slice(&r[rows.clone()]);
+                rows.map(|i| r[i] * r[i]).sum::<f64>()
+            }),
+        };
+        let mut rr = rr0;
+        for it in 1..=params.max_iter {
+            // q = A p and p·q.
+            let pq = reduce(&|rows| {
+                let p = wp.read();
+                let q = wq.slice(rows.clone());
+                let mut s = 0.0;
+                for (k, i) in rows.enumerate() {
+                    let acc = a.row_dot(i, p);
+                    q[k] = acc;
+                    s += p[i] * acc;
+                }
+                s
+            });
+            if !(pq > 0.0) {
+                if pq.is_nan() {
+                    return Err(SolveError::NonFinite {
+                        solver,
+                        what: "iteration",
+                    });
+                }
+                return Err(SolveError::NotPositiveDefinite {
                     solver,
-                    what: "iteration",
+                    row: 0,
+                    pivot: pq,
                 });
             }
-            return Err(SolveError::NotPositiveDefinite {
-                solver,
-                row: 0,
-                pivot: pq,
+            let alpha = rz / pq;
+            // x += α p, r −= α q, and r·r.
+            rr = reduce(&|rows| {
+                let (x, r) = (wx.slice(rows.clone()), wr.slice(rows.clone()));
+                let (p, q) = (&wp.read()[rows.clone()], &wq.read()[rows.clone()]);
+                let mut s = 0.0;
+                for k in 0..rows.len() {
+                    x[k] += alpha * p[k];
+                    r[k] -= alpha * q[k];
+                    s += r[k] * r[k];
+                }
+                s
             });
-        }
-        let alpha = rz / pq;
-        rr = update_xr(alpha, &w.p, &w.q, x, &mut w.r);
-        if !rr.is_finite() {
-            return Err(SolveError::NonFinite {
-                solver,
-                what: "residual",
-            });
-        }
-        if rr.sqrt() <= tol {
-            return Ok(it);
-        }
-        let rz_new = match precond.as_mut() {
-            Some(m) => {
-                m(&w.r, &mut w.z);
-                par::dot(&w.r, &w.z)
+            if !rr.is_finite() {
+                return Err(SolveError::NonFinite {
+                    solver,
+                    what: "residual",
+                });
             }
-            None => rr,
-        };
-        let beta = rz_new / rz;
-        rz = rz_new;
-        match precond.as_ref() {
-            Some(_) => update_p(beta, &w.z, &mut w.p),
-            None => update_p(beta, &w.r, &mut w.p),
+            if rr.sqrt() <= tol {
+                return Ok(it);
+            }
+            let rz_new = match precond {
+                Some(m) => {
+                    m.apply(team, wr.read(), &wz);
+                    reduce(&dot_rz)
+                }
+                None => rr,
+            };
+            let beta = rz_new / rz;
+            rz = rz_new;
+            // p = z + β p (z = r without a preconditioner).
+            let z = if precond.is_some() { &wz } else { &wr };
+            for (_, rows) in team.chunks(n) {
+                let zs = &z.read()[rows.clone()];
+                for (pk, &zk) in wp.slice(rows).iter_mut().zip(zs) {
+                    *pk = zk + beta * *pk;
+                }
+            }
+            team.wait();
         }
-    }
-    Err(SolveError::NoConvergence {
-        solver,
-        iterations: params.max_iter,
-        rel_residual: rr.sqrt() / bnorm,
-        rel_tol: params.rel_tol,
+        Err(SolveError::NoConvergence {
+            solver,
+            iterations: params.max_iter,
+            rel_residual: rr.sqrt() / bnorm,
+            rel_tol: params.rel_tol,
+        })
     })
 }

@@ -20,8 +20,11 @@
 //! with them; every row left joins the aggregate of its strongest
 //! aggregated neighbour (Vaněk, Mandel & Brezina 1996, Computing 56:179).
 
+use super::team::Team;
 use super::{Cholesky, CsrMatrix, SolveError};
+use crate::par::DisjointWriter;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 const FREE: u32 = u32::MAX;
 
@@ -49,11 +52,12 @@ pub struct Deflation {
 }
 
 impl Deflation {
-    /// Aggregate the rows of `a` (strength threshold `theta`), assemble
+    /// Aggregate the rows of `a` (strength threshold `theta` on
+    /// `row_max`, each row's largest off-diagonal magnitude), assemble
     /// E = Zᵀ A Z and factorise it.
-    pub fn build(&mut self, a: &CsrMatrix, theta: f64) -> Result<(), SolveError> {
+    pub fn build(&mut self, a: &CsrMatrix, row_max: &[f64], theta: f64) -> Result<(), SolveError> {
         let n = a.n;
-        self.aggregate(a, theta);
+        self.aggregate(a, row_max, theta);
         let nc = self.agg_ptr.len() - 1;
         // Zᵀ A by coarse rows (columns are fine rows), then E = (Zᵀ A) Z.
         self.acc.clear();
@@ -116,7 +120,7 @@ impl Deflation {
         Ok(())
     }
 
-    fn aggregate(&mut self, a: &CsrMatrix, theta: f64) {
+    fn aggregate(&mut self, a: &CsrMatrix, row_max: &[f64], theta: f64) {
         let n = a.n;
         self.agg.clear();
         self.agg.resize(n, FREE);
@@ -125,7 +129,7 @@ impl Deflation {
             if self.agg[i] != FREE {
                 continue;
             }
-            let cut = theta * a.max_off_diagonal(i);
+            let cut = theta * row_max[i];
             let (c, v) = a.row(i);
             let free = c
                 .iter()
@@ -213,23 +217,64 @@ impl Deflation {
         self.residual = r;
     }
 
-    /// z ← z − Z E⁻¹ (Zᵀ A) z, after z = M⁻¹ r: the search directions stay
-    /// A-orthogonal to the coarse space (deflated CG).
-    pub fn project(&mut self, z: &mut [f64]) {
-        let (ptr, col, val) = (&self.zta_ptr, &self.zta_col, &self.zta_val);
-        let zr: &[f64] = z;
-        self.rc
-            .par_iter_mut()
-            .with_min_len(128)
-            .enumerate()
-            .for_each(|(g, s)| {
-                let (a, b) = (ptr[g] as usize, ptr[g + 1] as usize);
-                *s = col[a..b]
+    /// The parts the projection reads, and its coarse scratch, for a team.
+    pub(super) fn view(&mut self) -> DeflationView<'_> {
+        DeflationView {
+            agg: &self.agg,
+            zta_ptr: &self.zta_ptr,
+            zta_col: &self.zta_col,
+            zta_val: &self.zta_val,
+            rc: DisjointWriter::new(&mut self.rc),
+            chol: Mutex::new(&mut self.chol),
+        }
+    }
+}
+
+/// The deflation as a team uses it: [`Deflation::project`] in three phases.
+pub(super) struct DeflationView<'a> {
+    agg: &'a [u32],
+    zta_ptr: &'a [u32],
+    zta_col: &'a [u32],
+    zta_val: &'a [f64],
+    rc: DisjointWriter<'a, f64>,
+    /// Taken by thread 0 alone, for the coarse solve.
+    chol: Mutex<&'a mut Cholesky>,
+}
+
+impl DeflationView<'_> {
+    /// z ← z − Z E⁻¹ (Zᵀ A) z: the coarse rows shared out, the coarse
+    /// solve on thread 0, the prolongation by chunks; ends with a wait.
+    /// # Safety
+    /// Every thread of the team calls it with the same z, which nobody
+    /// else touches during the call.
+    pub(super) unsafe fn project(&self, team: &Team, z: &DisjointWriter<f64>) {
+        let nc = self.rc.len();
+        let rows = team.share(nc);
+        {
+            let zr = z.read();
+            let rc = self.rc.slice(rows.clone());
+            for (s, g) in rc.iter_mut().zip(rows) {
+                let (a, b) = (self.zta_ptr[g] as usize, self.zta_ptr[g + 1] as usize);
+                *s = self.zta_col[a..b]
                     .iter()
-                    .zip(&val[a..b])
+                    .zip(&self.zta_val[a..b])
                     .map(|(&i, &v)| v * zr[i as usize])
                     .sum();
-            });
-        self.solve_and_prolong(z, -1.0);
+            }
+        }
+        team.wait();
+        if team.index == 0 {
+            let mut chol = self.chol.lock().unwrap_or_else(|e| e.into_inner());
+            chol.solve_in_place(self.rc.slice(0..nc));
+        }
+        team.wait();
+        let rc = self.rc.read();
+        for (_, rows) in team.chunks(z.len()) {
+            let start = rows.start;
+            for (k, zi) in z.slice(rows).iter_mut().enumerate() {
+                *zi -= rc[self.agg[start + k] as usize];
+            }
+        }
+        team.wait();
     }
 }

@@ -1,5 +1,6 @@
-use super::cg::{pcg, PcgWork};
-use super::deflation::Deflation;
+use super::cg::{pcg, PcgWork, TeamPrecond};
+use super::deflation::{Deflation, DeflationView};
+use super::team::Team;
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
 use crate::choice::{Build, Choice, ChoiceInfo, Param, Range};
 use crate::par::DisjointWriter;
@@ -42,6 +43,24 @@ pub struct IccgParams {
     /// (fewer entries to factorise and sweep). 0 keeps every entry.
     /// Default 0.
     pub drop: f64,
+    /// Which incomplete factor: `ic0` (the full IC(0)) or `dic` (diagonal
+    /// incomplete Cholesky: only the pivots are modified, the off-diagonal
+    /// entries are A's). Default `ic0`.
+    pub factor: Factor,
+}
+
+/// The incomplete factor of [`Ic0`].
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Factor {
+    /// IC(0): L on A's lower pattern, L_ij = (a_ij − Σ_m L_im L_jm) / L_jj
+    /// (Meijerink & van der Vorst 1977).
+    #[default]
+    Ic0,
+    /// DIC, M = (D + L_A) D⁻¹ (D + L_A)ᵀ with d_i = a_ii − Σ_{j<i} a_ij² / d_j
+    /// (the D-ILU of Pommerell 1992, ETH Zürich thesis; OpenFOAM's DIC): no
+    /// inner products, so a cheaper build, and as many sweeps.
+    Dic,
 }
 
 impl Default for IccgParams {
@@ -52,6 +71,7 @@ impl Default for IccgParams {
             ranges: 1,
             deflation: false,
             drop: 0.0,
+            factor: Factor::Ic0,
         }
     }
 }
@@ -86,6 +106,10 @@ impl Choice for IccgParams {
                 "factorise only entries with |a_ij| >= drop x the row's largest (the rest lumped on the diagonal): a cheaper preconditioner",
             ),
             Param::value(
+                "factor",
+                "ic0 (full IC(0)) or dic (diagonal IC: only the pivots modified; cheaper to build)",
+            ),
+            Param::value(
                 "deflation",
                 "add a coarse correction on aggregates of the matrix graph (deflated PCG; Nicolaides 1987, Saad et al. 2000): fewer iterations, each a little dearer",
             ),
@@ -116,6 +140,8 @@ impl Build<dyn LinearSolver> for IccgParams {
 /// f64. Results depend on `ranges`, never on the thread count.
 #[derive(Default, Clone, Debug)]
 pub struct Ic0 {
+    /// IC(0) or DIC.
+    pub factor: Factor,
     n: usize,
     /// Row ranges of the cut (original numbering): range b is
     /// `starts[b]..starts[b + 1]`.
@@ -161,42 +187,104 @@ enum RowShape {
 }
 
 /// Visit the lower part of row `i` (sorted columns `cols`) in the
-/// elimination order, as indices into the row: rows outside the separator
-/// keep their earlier non-separator columns (all in their own range);
-/// separator rows take every non-separator column, then the earlier
-/// separator columns.
+/// elimination order, as indices into the row, skipping entries `keep`
+/// rejects: rows outside the separator keep their earlier non-separator
+/// columns (all in their own range); separator rows take every
+/// non-separator column, then the earlier separator columns.
 #[inline(always)]
-fn for_lower(cols: &[u32], i: usize, shape: &[RowShape], mut visit: impl FnMut(usize)) {
+fn for_lower(
+    cols: &[u32],
+    i: usize,
+    shape: &[RowShape],
+    keep: impl Fn(usize) -> bool,
+    mut visit: impl FnMut(usize),
+) {
     let below = cols.partition_point(|&j| (j as usize) < i);
     let separator = |j: u32| shape[j as usize] == RowShape::Separator;
     if shape[i] == RowShape::Clear {
         // The common case: no separator row among the earlier columns.
         for k in 0..below {
-            visit(k);
+            if keep(k) {
+                visit(k);
+            }
         }
     } else if separator(i as u32) {
         for (k, &j) in cols.iter().enumerate() {
-            if !separator(j) {
+            if !separator(j) && keep(k) {
                 visit(k);
             }
         }
         for (k, &j) in cols[..below].iter().enumerate() {
-            if separator(j) {
+            if separator(j) && keep(k) {
                 visit(k);
             }
         }
     } else {
         for (k, &j) in cols[..below].iter().enumerate() {
-            if !separator(j) {
+            if !separator(j) && keep(k) {
                 visit(k);
             }
         }
     }
 }
 
+/// Which entries of a row the factorisation keeps: all, or those with
+/// |a_ij| ≥ min(cut_i, cut_j) (see [`IccgParams::drop`]); the rest are
+/// lumped on the diagonal.
+#[derive(Clone, Copy)]
+struct Keep<'a>(Option<&'a [f64]>);
+
+impl Keep<'_> {
+    #[inline(always)]
+    fn entry(self, i: usize, j: u32, x: f64) -> bool {
+        match self.0 {
+            None => true,
+            Some(cut) => j as usize == i || x.abs() >= cut[i].min(cut[j as usize]),
+        }
+    }
+
+    /// The diagonal of row i after lumping its dropped entries.
+    #[inline(always)]
+    fn diagonal(self, i: usize, cols: &[u32], vals: &[f64]) -> f64 {
+        let mut d = cols.binary_search(&(i as u32)).map_or(0.0, |k| vals[k]);
+        if self.0.is_some() {
+            for (&j, &x) in cols.iter().zip(vals) {
+                if !self.entry(i, j, x) {
+                    d += x;
+                }
+            }
+        }
+        d
+    }
+}
+
 impl Ic0 {
+    /// An empty factor of the given kind.
+    pub fn with_factor(factor: Factor) -> Self {
+        Self {
+            factor,
+            ..Self::default()
+        }
+    }
+
     /// Factorise `a` (sorted rows, symmetric) cut into `ranges` ranges. Reuses the buffers.
     pub fn factorise(&mut self, a: &CsrMatrix, ranges: usize) -> Result<(), SolveError> {
+        self.factorise_dropped(a, ranges, None)
+    }
+
+    /// Factorise `a` without its weak entries: with `cut` (one threshold
+    /// per row, drop × the row's largest off-diagonal), an off-diagonal
+    /// a_ij is kept when |a_ij| ≥ min(cut_i, cut_j) (symmetric) and
+    /// otherwise added to row i's diagonal, which keeps row sums. The same
+    /// factor as of a sparsified copy of `a`, without making the copy.
+    pub fn factorise_dropped(
+        &mut self,
+        a: &CsrMatrix,
+        ranges: usize,
+        cut: Option<&[f64]>,
+    ) -> Result<(), SolveError> {
+        let keep = Keep(cut);
+        let dic = self.factor == Factor::Dic;
         let n = a.n;
         self.n = n;
         let nb = ranges.clamp(1, n.max(1));
@@ -206,8 +294,9 @@ impl Ic0 {
         // Row lengths of L by positions.
         let nnz = super::row_pointers(&mut self.l_ptr, n, |p| {
             let i = order[p] as usize;
+            let (c, v) = a.row(i);
             let mut count = 0;
-            for_lower(a.row(i).0, i, shape, |_| count += 1);
+            for_lower(c, i, shape, |k| keep.entry(i, c[k], v[k]), |_| count += 1);
             count
         });
         self.l_col.resize(nnz, 0);
@@ -236,6 +325,8 @@ impl Ic0 {
                 marker.resize(starts[b + 1] - lo, 0.0);
                 factorise_rows(
                     a,
+                    keep,
+                    dic,
                     order,
                     position,
                     shape,
@@ -264,6 +355,8 @@ impl Ic0 {
         marker.resize(n, 0.0);
         factorise_rows(
             a,
+            keep,
+            dic,
             order,
             position,
             shape,
@@ -442,6 +535,26 @@ impl Ic0 {
             .for_each(|b| unsafe { self.backward(b, z) });
     }
 
+    /// z = (L Lᵀ)⁻¹ r on a team: range b on thread b mod size, the
+    /// separator on thread 0; ends with a wait.
+    /// # Safety
+    /// As `sweep`; every thread of the team calls it with the same r, z.
+    pub(super) unsafe fn apply_team(&self, team: &Team, r: &[f64], z: SharedSlice) {
+        let nb = self.starts.len() - 1;
+        for b in (team.index..nb).step_by(team.size) {
+            self.forward(b, r, z);
+        }
+        team.wait();
+        if team.index == 0 {
+            self.separator_sweeps(r, z);
+        }
+        team.wait();
+        for b in (team.index..nb).step_by(team.size) {
+            self.backward(b, z);
+        }
+        team.wait();
+    }
+
     /// Forward sweep over range b's own rows, reading r by original rows.
     /// # Safety
     /// As `sweep`.
@@ -513,18 +626,20 @@ type Triangle<'a> = (&'a [u32], &'a [u32], &'a [f32]);
 /// A raw view of the solution vector shared by the sweeps of several
 /// threads (see `Ic0::sweep` for why their accesses never conflict).
 #[derive(Clone, Copy)]
-struct SharedSlice(*mut f64);
+pub(super) struct SharedSlice(*mut f64);
 unsafe impl Send for SharedSlice {}
 unsafe impl Sync for SharedSlice {}
 
 /// IC(0) rows at positions `rows`, up-looking: L_ij = (a_ij − Σ_{m≺j} L_im
-/// L_jm) / L_jj with j in elimination order, so every L_im with m ≺ j is
+/// L_jm) / L_jj (DIC: L_ij = a_ij / L_jj) with j in elimination order, so every L_im with m ≺ j is
 /// final when row j's entries are visited. `col`, `val` hold L's entries
 /// from entry `e0` on and `inv` the pivots from position `q0` on; `marker`
 /// is a zeroed dense row over original rows `lo..` (the reached ones).
 #[allow(clippy::too_many_arguments)]
 fn factorise_rows(
     a: &CsrMatrix,
+    keep: Keep,
+    dic: bool,
     order: &[u32],
     position: &[u32],
     shape: &[RowShape],
@@ -543,27 +658,35 @@ fn factorise_rows(
         let (c, v) = a.row(i);
         let rs = l_ptr[p] as usize - e0;
         let mut len = 0;
-        let aii = c.binary_search(&(i as u32)).map_or(0.0, |k| v[k]);
-        for_lower(c, i, shape, |k| {
-            let j = c[k];
-            let pj = position[j as usize] as usize;
-            let (ja, jb) = (l_ptr[pj] as usize - e0, l_ptr[pj + 1] as usize - e0);
-            let mut s = 0.0f64;
-            for e in ja..jb {
-                // SAFETY: row pj precedes row p in the same part (range or
-                // separator), so its entries lie in col/val, and its columns
-                // are rows this part reaches, inside `marker`.
-                unsafe {
-                    s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
-                        * *val.get_unchecked(e) as f64;
+        let aii = keep.diagonal(i, c, v);
+        for_lower(
+            c,
+            i,
+            shape,
+            |k| keep.entry(i, c[k], v[k]),
+            |k| {
+                let j = c[k];
+                let pj = position[j as usize] as usize;
+                // DIC: L_ij = a_ij / √d_j, no inner product.
+                let ja = l_ptr[pj] as usize - e0;
+                let jb = if dic { ja } else { l_ptr[pj + 1] as usize - e0 };
+                let mut s = 0.0f64;
+                for e in ja..jb {
+                    // SAFETY: row pj precedes row p in the same part (range or
+                    // separator), so its entries lie in col/val, and its columns
+                    // are rows this part reaches, inside `marker`.
+                    unsafe {
+                        s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
+                            * *val.get_unchecked(e) as f64;
+                    }
                 }
-            }
-            let l = ((v[k] - s) * inv[pj - q0]) as f32;
-            col[rs + len] = j;
-            val[rs + len] = l;
-            marker[j as usize - lo] = l as f64;
-            len += 1;
-        });
+                let l = ((v[k] - s) * inv[pj - q0]) as f32;
+                col[rs + len] = j;
+                val[rs + len] = l;
+                marker[j as usize - lo] = l as f64;
+                len += 1;
+            },
+        );
         debug_assert_eq!(rs + len, l_ptr[p + 1] as usize - e0);
         let mut sq = 0.0f64;
         for t in rs..rs + len {
@@ -583,44 +706,35 @@ fn factorise_rows(
     Ok(())
 }
 
-/// `out` = `a` without its weak off-diagonal entries (|a_ij| < drop ·
-/// max_k≠i |a_ik|), each added to its row's diagonal. For a symmetric
-/// matrix the kept pattern is not always symmetric (the row maxima differ),
-/// so an entry is kept when it is strong in its row or in its column's row;
-/// the copy stays symmetric, and lumping keeps an M-matrix an M-matrix.
-pub(super) fn sparsify(a: &CsrMatrix, drop: f64, cut: &mut Vec<f64>, out: &mut CsrMatrix) {
-    let n = a.n;
-    cut.resize(n, 0.0);
-    cut.par_iter_mut()
+/// drop × the largest |a_ij|, j ≠ i, of every row i (in parallel), and
+/// the largest themselves: the drop cut and the deflation's strength scale.
+fn row_scales(a: &CsrMatrix, drop: f64, row_max: &mut Vec<f64>, cut: &mut Vec<f64>) {
+    row_max.resize(a.n, 0.0);
+    cut.resize(a.n, 0.0);
+    row_max
+        .par_iter_mut()
+        .zip(cut.par_iter_mut())
         .with_min_len(1024)
         .enumerate()
-        .for_each(|(i, c)| *c = drop * a.max_off_diagonal(i));
-    let cut: &[f64] = cut;
-    let keep = |i: usize, j: u32, x: f64| j as usize == i || x.abs() >= cut[i].min(cut[j as usize]);
-    out.n = n;
-    let nnz = super::row_pointers(&mut out.row_ptr, n, |i| {
-        let (c, v) = a.row(i);
-        c.iter().zip(v).filter(|(&j, &x)| keep(i, j, x)).count() as u32
-    });
-    out.col.resize(nnz, 0);
-    out.val.resize(nnz, 0.0);
-    out.fill_rows(|i, oc, ov| {
-        let (c, v) = a.row(i);
-        let (mut k, mut lumped, mut diag_at) = (0, 0.0, 0);
-        for (&j, &x) in c.iter().zip(v) {
-            if keep(i, j, x) {
-                if j as usize == i {
-                    diag_at = k;
-                }
-                oc[k] = j;
-                ov[k] = x;
-                k += 1;
-            } else {
-                lumped += x;
-            }
+        .for_each(|(i, (m, c))| {
+            *m = a.max_off_diagonal(i);
+            *c = drop * *m;
+        });
+}
+
+/// IC(0), then the deflation's projection when there is one.
+struct IcPrecond<'a> {
+    ic: &'a Ic0,
+    deflation: Option<DeflationView<'a>>,
+}
+
+impl TeamPrecond for IcPrecond<'_> {
+    unsafe fn apply(&self, team: &Team, r: &[f64], z: &DisjointWriter<f64>) {
+        self.ic.apply_team(team, r, SharedSlice(z.as_mut_ptr()));
+        if let Some(d) = &self.deflation {
+            d.project(team, z);
         }
-        ov[diag_at] += lumped;
-    });
+    }
 }
 
 /// CG preconditioned with IC(0) (Meijerink & van der Vorst 1977): the usual
@@ -630,8 +744,8 @@ pub(super) fn sparsify(a: &CsrMatrix, drop: f64, cut: &mut Vec<f64>, out: &mut C
 pub struct Iccg {
     params: IccgParams,
     ic: Ic0,
-    /// The sparsified copy factorised when `drop` > 0, and its row cuts.
-    sparse: CsrMatrix,
+    /// Each row's largest off-diagonal magnitude, and drop times it.
+    row_max: Vec<f64>,
     cut: Vec<f64>,
     work: PcgWork,
     deflation: Option<Deflation>,
@@ -641,8 +755,8 @@ impl Iccg {
     pub fn new(params: IccgParams) -> Self {
         Self {
             params,
-            ic: Ic0::default(),
-            sparse: CsrMatrix::default(),
+            ic: Ic0::with_factor(params.factor),
+            row_max: Vec::new(),
             cut: Vec::new(),
             work: PcgWork::default(),
             deflation: params.deflation.then(Deflation::default),
@@ -656,26 +770,28 @@ impl LinearSolver for Iccg {
     }
     fn solve(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolveError> {
         let t0 = Instant::now();
-        if self.params.drop > 0.0 {
-            sparsify(a, self.params.drop, &mut self.cut, &mut self.sparse);
-            self.ic.factorise(&self.sparse, self.params.ranges)?;
-        } else {
-            self.ic.factorise(a, self.params.ranges)?;
+        let dropping = self.params.drop > 0.0;
+        if dropping || self.deflation.is_some() {
+            row_scales(a, self.params.drop, &mut self.row_max, &mut self.cut);
         }
+        let cut = dropping.then_some(&self.cut[..]);
+        self.ic.factorise_dropped(a, self.params.ranges, cut)?;
         if let Some(d) = self.deflation.as_mut() {
-            d.build(a, DEFLATION_STRENGTH)?;
+            d.build(a, &self.row_max, DEFLATION_STRENGTH)?;
         }
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let ic = &self.ic;
-        let mut deflation = self.deflation.as_mut();
-        if let Some(d) = deflation.as_deref_mut() {
+        if let Some(d) = self.deflation.as_mut() {
             // The deflated start (Zᵀ r₀ = 0) from a finite guess.
             if x.iter().any(|v| !v.is_finite()) {
                 x.iter_mut().for_each(|v| *v = 0.0);
             }
             d.correct_start(a, b, x);
         }
+        let precond = IcPrecond {
+            ic: &self.ic,
+            deflation: self.deflation.as_mut().map(|d| d.view()),
+        };
         let iterations = pcg(
             "iccg",
             a,
@@ -683,12 +799,7 @@ impl LinearSolver for Iccg {
             x,
             &self.params.iterative(),
             &mut self.work,
-            Some(|r: &[f64], z: &mut [f64]| {
-                ic.apply(r, z);
-                if let Some(d) = deflation.as_deref_mut() {
-                    d.project(z);
-                }
-            }),
+            Some(&precond),
         )?;
         let solve_seconds = t1.elapsed().as_secs_f64();
         Ok(SolveStats {

@@ -13,11 +13,12 @@ mod cholesky;
 mod csr;
 mod deflation;
 mod iccg;
+mod team;
 
 pub use cg::{Cg, CgParams};
 pub use cholesky::{Cholesky, CholeskyParams};
 pub use csr::{row_pointers, CsrMatrix};
-pub use iccg::{Ic0, Iccg, IccgParams};
+pub use iccg::{Factor, Ic0, Iccg, IccgParams};
 
 use crate::choice::{Param, Range};
 use serde::{Deserialize, Serialize};

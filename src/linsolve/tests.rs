@@ -36,6 +36,7 @@ fn all_solvers() -> Vec<Box<dyn LinearSolver>> {
         ranges: blocks,
         deflation: false,
         drop: 0.0,
+        factor: Factor::Ic0,
     };
     vec![
         Box::new(Cg::new(p)),
@@ -122,6 +123,7 @@ fn warm_start_from_solution_needs_no_iterations() {
         drop: 0.0,
         rel_tol: 1e-10,
         max_iter: 500,
+        factor: Factor::Ic0,
     });
     let cold = s.solve(&a, &b, &mut x).unwrap();
     let warm = s.solve(&a, &b, &mut x).unwrap();
@@ -200,6 +202,7 @@ fn ic0_is_exact_on_a_tridiagonal_matrix() {
         drop: 0.0,
         rel_tol: 1e-6,
         max_iter: 1,
+        factor: Factor::Ic0,
     })
     .solve(&a, &b, &mut x)
     .unwrap();
@@ -253,6 +256,7 @@ fn block_ic0_stays_close_to_ic0() {
         ranges: blocks,
         deflation: false,
         drop: 0.0,
+        factor: Factor::Ic0,
     };
     let (i1, x1) = run(&mut Iccg::new(p(1)));
     let (i4, x4) = run(&mut Iccg::new(p(4)));
@@ -288,6 +292,7 @@ fn iccg_is_bit_identical_across_thread_counts() {
                 ranges: 4,
                 deflation,
                 drop: 0.0,
+                factor: Factor::Ic0,
             })
             .solve(&a, &b, &mut x)
             .unwrap();
@@ -454,6 +459,7 @@ fn cut_ic0_needs_about_the_iterations_of_one_range() {
             ranges: blocks,
             deflation: false,
             drop: 0.0,
+            factor: Factor::Ic0,
         })
         .solve(&a, &b, &mut x)
         .unwrap()
@@ -486,6 +492,7 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
             ranges,
             deflation,
             drop: 0.0,
+            factor: Factor::Ic0,
         });
         let mut x = vec![0.0; a.n];
         let st = s.solve(&a, &b, &mut x).unwrap();
@@ -515,15 +522,34 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
     }
 }
 
-/// Guards `drop`: the factorised copy keeps row sums and symmetry, and
-/// ICCG with it (with and without deflation) still reaches the tolerance on
-/// the full matrix, to the same solution.
+/// `a` without its weak off-diagonal entries (|a_ij| < drop ·
+/// min(max_k≠i |a_ik|, max_k≠j |a_jk|)), each added to its row's diagonal:
+/// the sparsified copy, made the obvious way, that `drop` factorises
+/// without making it.
+fn sparsified(a: &CsrMatrix, drop: f64) -> CsrMatrix {
+    let cut: Vec<f64> = (0..a.n).map(|i| drop * a.max_off_diagonal(i)).collect();
+    let mut t = Vec::new();
+    for i in 0..a.n {
+        let (c, v) = a.row(i);
+        for (&j, &x) in c.iter().zip(v) {
+            let j = j as usize;
+            if j == i || x.abs() >= cut[i].min(cut[j]) {
+                t.push((i, j, x));
+            } else {
+                t.push((i, i, x));
+            }
+        }
+    }
+    CsrMatrix::from_triplets(a.n, &t)
+}
+
+/// Guards `drop`: the factor is that of the sparsified copy (which keeps
+/// row sums and symmetry), and ICCG with it (with and without deflation)
+/// still reaches the tolerance on the full matrix, to the same solution.
 #[test]
 fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
     let a = mps_like(40, 30, 1e-3);
-    let mut cut = Vec::new();
-    let mut s = CsrMatrix::default();
-    super::iccg::sparsify(&a, 0.25, &mut cut, &mut s);
+    let s = sparsified(&a, 0.25);
     // re = 2.1: the four neighbours at distance 2 (w = 0.05 against 1.1 at
     // distance 1) fall below the cut, so 9 of 13 entries per inner row stay.
     assert!(s.nnz() * 10 < a.nnz() * 8, "{} of {}", s.nnz(), a.nnz());
@@ -538,6 +564,17 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
             "row {i}: {sa} vs {ss}"
         );
     }
+    // One range (no separator, whose rows are chosen on the full pattern):
+    // dropping during the factorisation gives the copy's factor exactly.
+    let r: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.11).sin()).collect();
+    let cut: Vec<f64> = (0..a.n).map(|i| 0.25 * a.max_off_diagonal(i)).collect();
+    let (mut of_copy, mut dropped) = (Ic0::default(), Ic0::default());
+    of_copy.factorise(&s, 1).unwrap();
+    dropped.factorise_dropped(&a, 1, Some(&cut)).unwrap();
+    let (mut z1, mut z2) = (vec![0.0; a.n], vec![0.0; a.n]);
+    of_copy.apply(&r, &mut z1);
+    dropped.apply(&r, &mut z2);
+    assert_eq!(z1, z2);
     let b: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.37).cos()).collect();
     let solve = |drop: f64, deflation: bool| {
         let mut x = vec![0.0; a.n];
@@ -547,6 +584,7 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
             ranges: 2,
             deflation,
             drop,
+            factor: Factor::Ic0,
         })
         .solve(&a, &b, &mut x)
         .unwrap();
@@ -567,4 +605,53 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
             "deflation {deflation}: {err:e} of {scale:e}"
         );
     }
+}
+
+/// Guards `factor = "dic"`: on the five-point Laplacian IC(0) creates no
+/// inner products on its pattern (the rows it couples share no earlier
+/// column), so DIC is IC(0) there, bit for bit; on the wider MPS stencil the
+/// two differ, and DIC-PCG still reaches the tolerance to the same solution.
+#[test]
+fn dic_is_ic0_on_the_five_point_stencil_and_solves_the_wider_one() {
+    let factor = |a: &CsrMatrix, factor: Factor, r: &[f64]| {
+        let mut ic = Ic0::with_factor(factor);
+        ic.factorise(a, 2).unwrap();
+        let mut z = vec![0.0; a.n];
+        ic.apply(r, &mut z);
+        z
+    };
+    let five = laplacian_2d(30, 0.0);
+    let r: Vec<f64> = (0..five.n).map(|i| (i as f64 * 0.23).sin()).collect();
+    assert_eq!(
+        factor(&five, Factor::Ic0, &r),
+        factor(&five, Factor::Dic, &r)
+    );
+    let wide = mps_like(40, 30, 1e-3);
+    let r: Vec<f64> = (0..wide.n).map(|i| (i as f64 * 0.23).sin()).collect();
+    assert_ne!(
+        factor(&wide, Factor::Ic0, &r),
+        factor(&wide, Factor::Dic, &r)
+    );
+    let solve = |factor: Factor| {
+        let mut x = vec![0.0; wide.n];
+        let st = Iccg::new(IccgParams {
+            rel_tol: 1e-10,
+            ranges: 2,
+            deflation: true,
+            factor,
+            ..IccgParams::default()
+        })
+        .solve(&wide, &r, &mut x)
+        .unwrap();
+        assert!(st.rel_residual <= 1e-10, "{factor:?}: {}", st.rel_residual);
+        x
+    };
+    let (x_ic, x_dic) = (solve(Factor::Ic0), solve(Factor::Dic));
+    let scale = x_ic.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = x_ic
+        .iter()
+        .zip(&x_dic)
+        .map(|(u, v)| (u - v).abs())
+        .fold(0.0, f64::max);
+    assert!(err <= 1e-7 * scale, "{err:e} of {scale:e}");
 }

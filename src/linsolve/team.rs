@@ -1,0 +1,317 @@
+//! A team of threads for one Krylov solve: every thread of the pool runs the
+//! whole iteration loop on its own share of the rows, and the threads meet
+//! at a spinning barrier between phases.
+//!
+//! A CG iteration on an MPS pressure matrix of a few thousand rows lasts a
+//! few hundred microseconds and has about ten phases (the product, the
+//! updates, the sweeps of the preconditioner, the reductions). Starting a
+//! rayon parallel loop per phase costs tens of microseconds on a small
+//! virtual machine, which ate the second core's gain: the solve ran no
+//! faster on 2 threads than on 1. A team starts once per solve
+//! (`rayon::broadcast`) and a phase boundary costs a spin on one shared
+//! counter.
+//!
+//! Reductions stay independent of the thread count: the rows are cut into
+//! fixed chunks of [`CHUNK`] rows, each chunk's partial sum is written to
+//! its slot, and after the barrier every thread adds the slots in chunk
+//! order, so all threads hold the same bits on any number of threads.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Rows per reduction chunk (fixed, so sums do not depend on the threads).
+pub const CHUNK: usize = 512;
+
+/// A sense-counting barrier that spins, then yields (another process may
+/// hold the other core).
+struct SpinBarrier {
+    size: usize,
+    arrived: AtomicUsize,
+    generation: AtomicUsize,
+}
+
+impl SpinBarrier {
+    fn wait(&self) {
+        if self.size == 1 {
+            return;
+        }
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.size {
+            self.arrived.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == generation {
+            if spins < 1 << 14 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
+/// One thread's view of the team.
+pub struct Team<'a> {
+    /// This thread's place, 0..size.
+    pub index: usize,
+    pub size: usize,
+    barrier: &'a SpinBarrier,
+}
+
+impl Team<'_> {
+    /// Wait until every thread has arrived: what any thread wrote before
+    /// is visible to all after.
+    #[inline]
+    pub fn wait(&self) {
+        self.barrier.wait();
+    }
+
+    /// This thread's share of `0..items` (contiguous, in thread order).
+    #[inline]
+    pub fn share(&self, items: usize) -> std::ops::Range<usize> {
+        self.index * items / self.size..(self.index + 1) * items / self.size
+    }
+
+    /// This thread's chunks of `0..n` rows, as (chunk index, rows).
+    pub fn chunks(&self, n: usize) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+        self.share(n.div_ceil(CHUNK))
+            .map(move |c| (c, c * CHUNK..((c + 1) * CHUNK).min(n)))
+    }
+}
+
+/// Set while a team runs anywhere in the process.
+static ACTIVE: AtomicBool = AtomicBool::new(false);
+
+/// Clears [`ACTIVE`] when the team ends, also by a panic.
+struct Active;
+
+impl Drop for Active {
+    fn drop(&mut self) {
+        ACTIVE.store(false, Ordering::Release);
+    }
+}
+
+/// The job a team's helpers run: the caller's closure, type-erased, on the
+/// caller's stack (the caller waits for every helper before it returns).
+struct Job<'a> {
+    f: &'a (dyn Fn(&Team) + Sync),
+    size: usize,
+    barrier: &'a SpinBarrier,
+}
+
+/// Threads that join the caller's team: started once, on the first team
+/// that needs them, and kept (parked between solves). They are not rayon
+/// workers: starting a team through rayon (`broadcast`) allocates twice per
+/// call, and the time step allocates nothing once warm.
+struct Helpers {
+    /// Set once the threads are started (they never read it).
+    threads: std::sync::OnceLock<Vec<std::thread::Thread>>,
+    /// Bumped for every job; a helper runs each generation once.
+    generation: AtomicUsize,
+    /// The current job (a `*const Job`), valid until `done` reaches its
+    /// helper count.
+    job: std::sync::atomic::AtomicPtr<()>,
+    done: AtomicUsize,
+}
+
+static HELPERS: std::sync::Mutex<Option<&'static Helpers>> = std::sync::Mutex::new(None);
+
+/// Helpers for a team of `size` (at least size − 1 threads).
+fn helpers(size: usize) -> &'static Helpers {
+    let mut slot = HELPERS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(h) = *slot {
+        if h.threads().len() + 1 >= size {
+            return h;
+        }
+    }
+    // (Re)start with enough threads; the old set, if any, stays parked
+    // (never more than the largest thread count asked for in a process).
+    let h: &'static Helpers = Box::leak(Box::new(Helpers {
+        threads: std::sync::OnceLock::new(),
+        generation: AtomicUsize::new(0),
+        job: std::sync::atomic::AtomicPtr::new(std::ptr::null_mut()),
+        done: AtomicUsize::new(0),
+    }));
+    let threads = (1..size)
+        .map(|index| {
+            std::thread::Builder::new()
+                .name(format!("mpslab-team-{index}"))
+                .spawn(move || helper_loop(h, index))
+                .expect("start a solver thread")
+                .thread()
+                .clone()
+        })
+        .collect();
+    let _ = h.threads.set(threads);
+    *slot = Some(h);
+    h
+}
+
+impl Helpers {
+    fn threads(&self) -> &[std::thread::Thread] {
+        self.threads.get().map_or(&[], |t| t)
+    }
+}
+
+fn helper_loop(h: &'static Helpers, index: usize) {
+    let mut seen = 0usize;
+    loop {
+        let mut spins = 0u32;
+        let generation = loop {
+            let g = h.generation.load(Ordering::Acquire);
+            if g != seen {
+                break g;
+            }
+            // Spin briefly (the next solve may follow at once), then
+            // park: a spinning helper would take the core from the rest
+            // of the step.
+            if spins < 1 << 10 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::park();
+            }
+        };
+        seen = generation;
+        // SAFETY: the caller keeps the job alive until `done` counts us.
+        let job = unsafe { &*(h.job.load(Ordering::Acquire) as *const Job) };
+        if index < job.size {
+            // A panic is reported by the default hook; the helper lives on.
+            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                (job.f)(&Team {
+                    index,
+                    size: job.size,
+                    barrier: job.barrier,
+                })
+            }));
+        }
+        h.done.fetch_add(1, Ordering::AcqRel);
+    }
+}
+
+/// Run `f` as one team of `rayon::current_num_threads()` threads (the
+/// caller and parked helper threads); returns what thread 0 returned.
+/// Nothing inside `f` may start rayon work.
+///
+/// One team at a time in the process: a solve that finds another team
+/// running, or that is called from outside any rayon pool (a test thread,
+/// say), runs as a team of one. That changes nothing but the time: the
+/// chunks, and so every sum, are the same.
+pub fn run<R: Send>(f: impl Fn(&Team) -> R + Sync) -> R {
+    let size = rayon::current_num_threads();
+    if size == 1 || rayon::current_thread_index().is_none() || ACTIVE.swap(true, Ordering::Acquire)
+    {
+        let barrier = SpinBarrier {
+            size: 1,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+        };
+        return f(&Team {
+            index: 0,
+            size: 1,
+            barrier: &barrier,
+        });
+    }
+    let _active = Active;
+    let h = helpers(size);
+    let barrier = SpinBarrier {
+        size,
+        arrived: AtomicUsize::new(0),
+        generation: AtomicUsize::new(0),
+    };
+    let helpers_f = |team: &Team| {
+        f(team);
+    };
+    let job = Job {
+        f: &helpers_f,
+        size,
+        barrier: &barrier,
+    };
+    h.done.store(0, Ordering::Relaxed);
+    h.job
+        .store(&job as *const Job as *mut (), Ordering::Release);
+    h.generation.fetch_add(1, Ordering::AcqRel);
+    for t in h.threads() {
+        t.unpark();
+    }
+    let result = f(&Team {
+        index: 0,
+        size,
+        barrier: &barrier,
+    });
+    // Every helper (also those beyond this team's size) checks in before
+    // the job on this stack goes away.
+    let mut spins = 0u32;
+    while h.done.load(Ordering::Acquire) < h.threads().len() {
+        if spins < 1 << 14 {
+            std::hint::spin_loop();
+            spins += 1;
+        } else {
+            std::thread::yield_now();
+        }
+    }
+    result
+}
+
+/// The sum of per-chunk partial sums, in chunk order.
+#[inline]
+pub fn total(partials: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for p in partials {
+        s += p;
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Guards the barrier: a value written by one thread before a wait is
+    /// seen by the other after it, over many phases, and the chunk sums
+    /// agree across thread counts.
+    #[test]
+    fn phases_see_each_others_writes_and_sums_do_not_depend_on_threads() {
+        let n: usize = 5000;
+        let v: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.37).sin()).collect();
+        let sum_on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let partials: Vec<AtomicUsize> = (0..n.div_ceil(CHUNK))
+                    .map(|_| AtomicUsize::new(0))
+                    .collect();
+                let step = AtomicUsize::new(0);
+                run(|team| {
+                    for round in 0..200 {
+                        if team.index == 0 {
+                            step.store(round, Ordering::Relaxed);
+                        }
+                        team.wait();
+                        assert_eq!(step.load(Ordering::Relaxed), round);
+                        team.wait();
+                    }
+                    for (c, rows) in team.chunks(n) {
+                        let s: f64 = rows.map(|i| v[i]).sum();
+                        partials[c].store(s.to_bits() as usize, Ordering::Relaxed);
+                    }
+                    team.wait();
+                    let p: Vec<f64> = partials
+                        .iter()
+                        .map(|a| f64::from_bits(a.load(Ordering::Relaxed) as u64))
+                        .collect();
+                    total(&p)
+                })
+            })
+        };
+        let one = sum_on(1);
+        assert_eq!(one.to_bits(), sum_on(2).to_bits());
+        assert_eq!(one.to_bits(), sum_on(3).to_bits());
+        let serial: f64 = v.iter().sum();
+        assert!((one - serial).abs() < 1e-9);
+    }
+}
