@@ -418,7 +418,9 @@ impl Radii {
 /// Which rows a refresh fills.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rows {
-    /// Fluid rows only (viscosity at the start of the step).
+    /// Fluid rows only (viscosity at the start of the step); the gradient
+    /// weights are left as they were (nothing reads them before the next
+    /// full refresh).
     Fluid,
     /// Fluid and wall rows (number density, pressure, gradient).
     FluidAndWall,
@@ -522,6 +524,9 @@ impl Pairs {
         self.d.resize(cap, [0.0; 2]);
         self.w_nd.resize(cap, 0.0);
         let own_grad = radii.gradient != radii.number_density;
+        // The fluid-only refresh feeds the viscous predictor, which reads no
+        // gradient weight; the gradient always follows a full refresh.
+        let fill_grad = own_grad && rows == Rows::FluidAndWall;
         let own_lap = radii.laplacian != radii.number_density;
         self.w_lap_own.resize(if own_lap { cap } else { 0 }, 0.0);
         self.w_grad_own.resize(if own_grad { cap } else { 0 }, 0.0);
@@ -569,7 +574,7 @@ impl Pairs {
                 } else {
                     &mut [][..]
                 };
-                let rg = if own_grad {
+                let rg = if fill_grad {
                     unsafe { wg.slice(range.clone()) }
                 } else {
                     &mut [][..]
@@ -601,7 +606,7 @@ impl Pairs {
                     } else {
                         0.0
                     };
-                    if own_grad {
+                    if fill_grad {
                         rg[k] = if r < radii.gradient {
                             K::w(r, radii.gradient)
                         } else {

@@ -36,15 +36,14 @@ pub struct Deflation {
     /// Rows by aggregate (counting sort of `agg`).
     agg_ptr: Vec<u32>,
     agg_rows: Vec<u32>,
+    /// The two halves of Zᵀ A and E while they are built.
+    parts: [CoarseRows; 2],
     /// Zᵀ A by coarse rows (sparse, columns are fine rows).
     zta_ptr: Vec<u32>,
     zta_col: Vec<u32>,
     zta_val: Vec<f64>,
     coarse: CsrMatrix,
     chol: Cholesky,
-    /// Dense accumulator over aggregates and the list of touched ones.
-    acc: Vec<f64>,
-    touched: Vec<u32>,
     /// A coarse vector, and a fine one for the start's residual.
     rc: Vec<f64>,
     residual: Vec<f64>,
@@ -59,60 +58,39 @@ impl Deflation {
         let n = a.n;
         self.aggregate(a, row_max, theta);
         let nc = self.agg_ptr.len() - 1;
-        // Zᵀ A by coarse rows (columns are fine rows), then E = (Zᵀ A) Z.
-        self.acc.clear();
-        self.acc.resize(n.max(nc), 0.0);
+        // Zᵀ A by coarse rows (columns are fine rows), then E = (Zᵀ A) Z:
+        // each coarse row on its own, so two halves (of about equal fine
+        // rows) are built side by side and joined; the result does not
+        // depend on the split.
+        let split = self
+            .agg_ptr
+            .partition_point(|&e| (e as usize) < n / 2)
+            .min(nc);
+        let [first, second] = &mut self.parts;
+        let (agg, agg_ptr, agg_rows) = (&self.agg, &self.agg_ptr, &self.agg_rows);
+        rayon::join(
+            || first.coarse_rows(a, agg, agg_ptr, agg_rows, 0..split),
+            || second.coarse_rows(a, agg, agg_ptr, agg_rows, split..nc),
+        );
         self.zta_ptr.clear();
-        self.zta_ptr.push(0);
         self.zta_col.clear();
         self.zta_val.clear();
         let c = &mut self.coarse;
         c.n = nc;
         c.row_ptr.clear();
-        c.row_ptr.push(0);
         c.col.clear();
         c.val.clear();
-        for ci in 0..nc {
-            // Row ci of Zᵀ A = Σ_{j ∈ aggregate ci} row j of A (A symmetric).
-            self.touched.clear();
-            for &j in &self.agg_rows[self.agg_ptr[ci] as usize..self.agg_ptr[ci + 1] as usize] {
-                let (cols, vals) = a.row(j as usize);
-                for (&i, &v) in cols.iter().zip(vals) {
-                    if self.acc[i as usize] == 0.0 {
-                        self.touched.push(i);
-                    }
-                    self.acc[i as usize] += v;
-                }
-            }
-            // Columns in first-touch order (deterministic; the product
-            // does not need them sorted). A sum that returns to exactly 0
-            // lists its column twice; the second copy then carries 0.
-            let row_start = self.zta_col.len();
-            for &i in &self.touched {
-                let v = std::mem::replace(&mut self.acc[i as usize], 0.0);
-                self.zta_col.push(i);
-                self.zta_val.push(v);
-            }
-            self.zta_ptr.push(self.zta_col.len() as u32);
-            // Row ci of E: the row of Zᵀ A summed by aggregate.
-            self.touched.clear();
-            for k in row_start..self.zta_col.len() {
-                let g = self.agg[self.zta_col[k] as usize];
-                if self.acc[g as usize] == 0.0 {
-                    self.touched.push(g);
-                }
-                self.acc[g as usize] += self.zta_val[k];
-            }
-            self.touched.sort_unstable();
-            self.touched.dedup();
-            for &g in &self.touched {
-                let v = std::mem::replace(&mut self.acc[g as usize], 0.0);
-                if v != 0.0 || g as usize == ci {
-                    c.col.push(g);
-                    c.val.push(v);
-                }
-            }
-            c.row_ptr.push(c.col.len() as u32);
+        self.zta_ptr.push(0);
+        c.row_ptr.push(0);
+        for part in &self.parts {
+            let (z0, e0) = (self.zta_col.len() as u32, c.col.len() as u32);
+            self.zta_ptr
+                .extend(part.zta_ptr[1..].iter().map(|&e| e + z0));
+            self.zta_col.extend_from_slice(&part.zta_col);
+            self.zta_val.extend_from_slice(&part.zta_val);
+            c.row_ptr.extend(part.e_ptr[1..].iter().map(|&e| e + e0));
+            c.col.extend_from_slice(&part.e_col);
+            c.val.extend_from_slice(&part.e_val);
         }
         self.rc.resize(nc, 0.0);
         self.residual.resize(n, 0.0);
@@ -276,5 +254,85 @@ impl DeflationView<'_> {
             }
         }
         team.wait();
+    }
+}
+
+/// Coarse rows `rows` of Zᵀ A and of E, with their scratch (buffers kept).
+#[derive(Default)]
+struct CoarseRows {
+    /// Dense accumulator over fine rows (and over aggregates), and the
+    /// list of the entries it holds.
+    acc: Vec<f64>,
+    touched: Vec<u32>,
+    zta_ptr: Vec<u32>,
+    zta_col: Vec<u32>,
+    zta_val: Vec<f64>,
+    e_ptr: Vec<u32>,
+    e_col: Vec<u32>,
+    e_val: Vec<f64>,
+}
+
+impl CoarseRows {
+    fn coarse_rows(
+        &mut self,
+        a: &CsrMatrix,
+        agg: &[u32],
+        agg_ptr: &[u32],
+        agg_rows: &[u32],
+        rows: std::ops::Range<usize>,
+    ) {
+        let nc = agg_ptr.len() - 1;
+        self.acc.clear();
+        self.acc.resize(a.n.max(nc), 0.0);
+        for v in [&mut self.zta_ptr, &mut self.e_ptr] {
+            v.clear();
+            v.push(0);
+        }
+        self.zta_col.clear();
+        self.zta_val.clear();
+        self.e_col.clear();
+        self.e_val.clear();
+        for ci in rows {
+            // Row ci of Zᵀ A = Σ_{j ∈ aggregate ci} row j of A (A symmetric).
+            self.touched.clear();
+            for &j in &agg_rows[agg_ptr[ci] as usize..agg_ptr[ci + 1] as usize] {
+                let (cols, vals) = a.row(j as usize);
+                for (&i, &v) in cols.iter().zip(vals) {
+                    if self.acc[i as usize] == 0.0 {
+                        self.touched.push(i);
+                    }
+                    self.acc[i as usize] += v;
+                }
+            }
+            // Columns in first-touch order (deterministic; the product
+            // does not need them sorted). A sum that returns to exactly 0
+            // lists its column twice; the second copy then carries 0.
+            let row_start = self.zta_col.len();
+            for &i in &self.touched {
+                let v = std::mem::replace(&mut self.acc[i as usize], 0.0);
+                self.zta_col.push(i);
+                self.zta_val.push(v);
+            }
+            self.zta_ptr.push(self.zta_col.len() as u32);
+            // Row ci of E: the row of Zᵀ A summed by aggregate.
+            self.touched.clear();
+            for k in row_start..self.zta_col.len() {
+                let g = agg[self.zta_col[k] as usize];
+                if self.acc[g as usize] == 0.0 {
+                    self.touched.push(g);
+                }
+                self.acc[g as usize] += self.zta_val[k];
+            }
+            self.touched.sort_unstable();
+            self.touched.dedup();
+            for &g in &self.touched {
+                let v = std::mem::replace(&mut self.acc[g as usize], 0.0);
+                if v != 0.0 || g as usize == ci {
+                    self.e_col.push(g);
+                    self.e_val.push(v);
+                }
+            }
+            self.e_ptr.push(self.e_col.len() as u32);
+        }
     }
 }

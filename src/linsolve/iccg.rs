@@ -775,10 +775,19 @@ impl LinearSolver for Iccg {
             row_scales(a, self.params.drop, &mut self.row_max, &mut self.cut);
         }
         let cut = dropping.then_some(&self.cut[..]);
-        self.ic.factorise_dropped(a, self.params.ranges, cut)?;
-        if let Some(d) = self.deflation.as_mut() {
-            d.build(a, &self.row_max, DEFLATION_STRENGTH)?;
-        }
+        // The factor and the coarse space are independent: built side by
+        // side (the coarse space's aggregation and coarse Cholesky are
+        // serial, so the factor's ranges take the other thread meanwhile).
+        let (ic, ranges, row_max) = (&mut self.ic, self.params.ranges, &self.row_max);
+        let (factored, coarse) = rayon::join(
+            || ic.factorise_dropped(a, ranges, cut),
+            || match self.deflation.as_mut() {
+                Some(d) => d.build(a, row_max, DEFLATION_STRENGTH),
+                None => Ok(()),
+            },
+        );
+        factored?;
+        coarse?;
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         if let Some(d) = self.deflation.as_mut() {
