@@ -497,7 +497,11 @@ pub fn measure_large() {
         ("mps_basic", &[][..]),
         (
             "mps_basic",
-            &["pressure.solver.deflation=false", "pressure.solver.drop=0"][..],
+            &[
+                "pressure.solver.deflation=false",
+                "pressure.solver.drop=0",
+                "pressure.solver.factor=\"ic0\"",
+            ][..],
         ),
     ] {
         for &l0 in &LARGE_L0 {

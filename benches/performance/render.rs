@@ -287,7 +287,7 @@ fn large(md: &mut String) {
         md,
         "`MPSLAB_PERF=large cargo bench --bench performance`: the Lobovsky dam break (`scenes/lobovsky.toml`) with \
          `variants/mps_basic.toml` (MPS-Basic's physics: radii 3.1 / 2.1 / 3.1 l0, α = 0.45e-9 1/Pa, c = 667 m/s; \
-         ICCG with deflation and drop 0.25 to 1e-8, as shipped; then plain ICCG, IC(0) of the full matrix) from 10⁴ to 10⁶ particles, fixed Δt = 0.05 s/m · l0, from rest: one warm-up step, then the \
+         DIC-preconditioned CG with deflation and drop 0.25 to 1e-8, as shipped; then plain ICCG, IC(0) of the full matrix without deflation) from 10⁴ to 10⁶ particles, fixed Δt = 0.05 s/m · l0, from rest: one warm-up step, then the \
          median of 3 timed steps, 2 threads. Exponent: least-squares slope of log(ms per step) against \
          log(particles) (1 = linear; target ≤ 1.1). Peak memory is the process's peak resident set after the size \
          (sizes run smallest first, the deflated rows first), over the particles.\n"
