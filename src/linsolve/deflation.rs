@@ -20,11 +20,17 @@
 //! with them; every row left joins the aggregate of its strongest
 //! aggregated neighbour (Vaněk, Mandel & Brezina 1996, Computing 56:179).
 
+use super::envelope::Envelope;
 use super::team::Team;
 use super::{Cholesky, CsrMatrix, SolveError};
 use crate::par::DisjointWriter;
 use rayon::prelude::*;
 use std::sync::Mutex;
+
+/// Largest mean envelope row (entries from a row's first column to its
+/// diagonal) of E for the envelope factor. On the MPS-Basic dam break at
+/// l0 = 5 mm, E (800-850 rows) has mean rows of 21-24 and at most 40-76.
+const ENVELOPE_ROW: usize = 64;
 
 const FREE: u32 = u32::MAX;
 
@@ -44,6 +50,9 @@ pub struct Deflation {
     zta_val: Vec<f64>,
     coarse: CsrMatrix,
     chol: Cholesky,
+    /// The envelope factor of E, used when `by_envelope`.
+    envelope: Envelope,
+    by_envelope: bool,
     /// A coarse vector, and a fine one for the start's residual.
     rc: Vec<f64>,
     residual: Vec<f64>,
@@ -94,7 +103,16 @@ impl Deflation {
         }
         self.rc.resize(nc, 0.0);
         self.residual.resize(n, 0.0);
-        self.chol.factorise(&self.coarse)?;
+        // The envelope factor where E's rows stay near the diagonal (mean
+        // envelope row ≤ ENVELOPE_ROW); the general sparse one (AMD) else,
+        // as at a million particles, where the envelope would be hundreds
+        // wide. The choice depends on E alone, not on the threads.
+        self.by_envelope = Envelope::size(&self.coarse) <= ENVELOPE_ROW * nc.max(1);
+        if self.by_envelope {
+            self.envelope.factorise(&self.coarse)?;
+        } else {
+            self.chol.factorise(&self.coarse)?;
+        }
         Ok(())
     }
 
@@ -179,12 +197,22 @@ impl Deflation {
 
     /// x += sign · Z E⁻¹ rc, with the coarse right-hand side in `rc`.
     fn solve_and_prolong(&mut self, x: &mut [f64], sign: f64) {
-        self.chol.solve_in_place(&mut self.rc);
+        if self.by_envelope {
+            self.envelope.solve_in_place(&mut self.rc);
+        } else {
+            self.chol.solve_in_place(&mut self.rc);
+        }
         let (agg, rc) = (&self.agg, &self.rc);
         x.par_iter_mut()
             .with_min_len(1024)
             .enumerate()
             .for_each(|(i, xi)| *xi += sign * rc[agg[i] as usize]);
+    }
+
+    /// Whether the last build factorised E by its envelope (else by the
+    /// general sparse Cholesky).
+    pub(super) fn uses_envelope(&self) -> bool {
+        self.by_envelope
     }
 
     /// The deflated start: x ← x + Q (b − A x).
@@ -203,7 +231,11 @@ impl Deflation {
             zta_col: &self.zta_col,
             zta_val: &self.zta_val,
             rc: DisjointWriter::new(&mut self.rc),
-            chol: Mutex::new(&mut self.chol),
+            coarse: if self.by_envelope {
+                CoarseSolve::Envelope(&self.envelope)
+            } else {
+                CoarseSolve::Sparse(Mutex::new(&mut self.chol))
+            },
         }
     }
 }
@@ -215,8 +247,14 @@ pub(super) struct DeflationView<'a> {
     zta_col: &'a [u32],
     zta_val: &'a [f64],
     rc: DisjointWriter<'a, f64>,
-    /// Taken by thread 0 alone, for the coarse solve.
-    chol: Mutex<&'a mut Cholesky>,
+    /// Used by thread 0 alone, for the coarse solve.
+    coarse: CoarseSolve<'a>,
+}
+
+/// The coarse factor a view solves with.
+enum CoarseSolve<'a> {
+    Envelope(&'a Envelope),
+    Sparse(Mutex<&'a mut Cholesky>),
 }
 
 impl DeflationView<'_> {
@@ -242,8 +280,14 @@ impl DeflationView<'_> {
         }
         team.wait();
         if team.index == 0 {
-            let mut chol = self.chol.lock().unwrap_or_else(|e| e.into_inner());
-            chol.solve_in_place(self.rc.slice(0..nc));
+            let rc = self.rc.slice(0..nc);
+            match &self.coarse {
+                CoarseSolve::Envelope(e) => e.solve_in_place(rc),
+                CoarseSolve::Sparse(chol) => chol
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .solve_in_place(rc),
+            }
         }
         team.wait();
         let rc = self.rc.read();

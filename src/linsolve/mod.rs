@@ -12,6 +12,7 @@ mod cg;
 mod cholesky;
 mod csr;
 mod deflation;
+mod envelope;
 mod iccg;
 mod team;
 

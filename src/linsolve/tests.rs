@@ -655,3 +655,46 @@ fn dic_is_ic0_on_the_five_point_stencil_and_solves_the_wider_one() {
         .fold(0.0, f64::max);
     assert!(err <= 1e-7 * scale, "{err:e} of {scale:e}");
 }
+
+/// Guards both coarse factors of the deflation: on the Laplacian in its
+/// own order E is banded (the envelope factor), on a scrambled numbering it
+/// is not (the sparse Cholesky). Either way the deflated start solves the
+/// coarse problem: Zᵀ (b − A x) = 0 after it, so a second correction moves
+/// x by rounding only.
+#[test]
+fn deflated_start_solves_the_coarse_problem_with_either_factor() {
+    let a = laplacian_2d(100, 1e-3);
+    let n = a.n;
+    // A symmetric permutation: i ↦ 7919 i mod n (7919 is prime to 10⁴).
+    let perm: Vec<usize> = (0..n).map(|i| i * 7919 % n).collect();
+    let mut t = Vec::new();
+    for i in 0..n {
+        let (c, v) = a.row(i);
+        for (&j, &x) in c.iter().zip(v) {
+            t.push((perm[i], perm[j as usize], x));
+        }
+    }
+    let scrambled = CsrMatrix::from_triplets(n, &t);
+    for (m, envelope) in [(&a, true), (&scrambled, false)] {
+        let row_max: Vec<f64> = (0..n).map(|i| m.max_off_diagonal(i)).collect();
+        let mut d = super::deflation::Deflation::default();
+        d.build(m, &row_max, 0.5).unwrap();
+        assert_eq!(d.uses_envelope(), envelope);
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+        let mut x = vec![0.0; n];
+        d.correct_start(m, &b, &mut x);
+        let first = x.clone();
+        d.correct_start(m, &b, &mut x);
+        let scale = first.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        assert!(scale > 0.0);
+        let moved = x
+            .iter()
+            .zip(&first)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            moved <= 1e-10 * scale,
+            "envelope {envelope}: moved {moved:e} of {scale:e}"
+        );
+    }
+}
