@@ -211,6 +211,7 @@ impl Deflation {
 
     /// Whether the last build factorised E by its envelope (else by the
     /// general sparse Cholesky).
+    #[cfg(test)]
     pub(super) fn uses_envelope(&self) -> bool {
         self.by_envelope
     }

@@ -1,6 +1,6 @@
 use super::cg::{pcg, PcgWork, TeamPrecond};
 use super::deflation::{Deflation, DeflationView};
-use super::team::Team;
+use super::team::{self, Team};
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
 use crate::choice::{Build, Choice, ChoiceInfo, Param, Range};
 use crate::par::DisjointWriter;
@@ -519,20 +519,13 @@ impl Ic0 {
     }
 
     /// z = (L Lᵀ)⁻¹ r: the ranges in parallel and the separator alone,
-    /// forward then backward.
+    /// forward then backward (on a team, as inside CG).
     pub fn apply(&self, r: &[f64], z: &mut [f64]) {
         let n = self.n;
         assert!(r.len() >= n && z.len() >= n);
         let z = SharedSlice(z.as_mut_ptr());
-        let nb = self.starts.len() - 1;
-        // SAFETY (all four): z has n entries; see `sweep`.
-        (0..nb)
-            .into_par_iter()
-            .for_each(|b| unsafe { self.forward(b, r, z) });
-        unsafe { self.separator_sweeps(r, z) };
-        (0..nb)
-            .into_par_iter()
-            .for_each(|b| unsafe { self.backward(b, z) });
+        // SAFETY: z has n entries, and only this team touches it.
+        team::run(|team| unsafe { self.apply_team(team, r, z) });
     }
 
     /// z = (L Lᵀ)⁻¹ r on a team: range b on thread b mod size, the
