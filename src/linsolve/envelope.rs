@@ -110,7 +110,7 @@ fn first_column(a: &CsrMatrix, i: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linsolve::tests::laplacian_2d;
+    use crate::linsolve::tests::{laplacian_2d, max_abs_diff};
 
     /// Guards the envelope factor: A x = b solved to rounding on a banded
     /// SPD matrix (the five-point Laplacian, half-bandwidth m), against a
@@ -136,11 +136,7 @@ mod tests {
         let mut e = Envelope::default();
         e.factorise(&a).unwrap();
         e.solve_in_place(&mut b);
-        let err = b
-            .iter()
-            .zip(&x0)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
+        let err = max_abs_diff(&b, &x0);
         assert!(err < 1e-12, "{err:e}");
         let bad = laplacian_2d(5, -5.0);
         assert!(matches!(

@@ -1,5 +1,18 @@
 use super::*;
 
+/// The largest |v_i|.
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The largest |a_i − b_i|.
+pub(crate) fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(u, v)| (u - v).abs())
+        .fold(0.0, f64::max)
+}
+
 /// 2-D five-point Laplacian with Dirichlet boundary: SPD, an M-matrix.
 pub(crate) fn laplacian_2d(m: usize, shift: f64) -> CsrMatrix {
     let n = m * m;
@@ -67,11 +80,7 @@ fn every_solver_solves_a_small_spd_system() {
             s.name(),
             st.rel_residual
         );
-        let err = x
-            .iter()
-            .zip(&x_true)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0, f64::max);
+        let err = max_abs_diff(&x, &x_true);
         assert!(err < 1e-7, "{}: max error {err}", s.name());
     }
 }
@@ -266,7 +275,7 @@ fn block_ic0_stays_close_to_ic0() {
         "4 blocks {i4} vs 1 block {i1}"
     );
     assert!(i4 < icg, "4 blocks {i4} vs CG {icg}");
-    let scale = x1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(&x1);
     assert!(x1
         .iter()
         .zip(&x4)
@@ -431,7 +440,7 @@ fn cut_ic0_is_the_complete_ic0_of_its_order() {
         let mut z = vec![0.0; a.n];
         ic.apply(&r, &mut z);
         let want = dense_ic0_apply(&a, &order, &r);
-        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = max_abs(&want);
         for i in 0..a.n {
             assert!(
                 (z[i] - want[i]).abs() <= 1e-5 * scale,
@@ -512,12 +521,8 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
             defl.iterations,
             plain.iterations
         );
-        let err = xd
-            .iter()
-            .zip(&xp)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
-        let scale = xp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let err = max_abs_diff(&xd, &xp);
+        let scale = max_abs(&xp);
         assert!(err <= 1e-7 * scale, "max difference {err:e} of {scale:e}");
     }
 }
@@ -591,15 +596,11 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
         (st, x)
     };
     let (_, x0) = solve(0.0, false);
-    let scale = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(&x0);
     for deflation in [false, true] {
         let (st, x) = solve(0.25, deflation);
         assert!(st.rel_residual <= 1e-10, "{}", st.rel_residual);
-        let err = x
-            .iter()
-            .zip(&x0)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
+        let err = max_abs_diff(&x, &x0);
         assert!(
             err <= 1e-7 * scale,
             "deflation {deflation}: {err:e} of {scale:e}"
@@ -647,12 +648,8 @@ fn dic_is_ic0_on_the_five_point_stencil_and_solves_the_wider_one() {
         x
     };
     let (x_ic, x_dic) = (solve(Factor::Ic0), solve(Factor::Dic));
-    let scale = x_ic.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let err = x_ic
-        .iter()
-        .zip(&x_dic)
-        .map(|(u, v)| (u - v).abs())
-        .fold(0.0, f64::max);
+    let scale = max_abs(&x_ic);
+    let err = max_abs_diff(&x_ic, &x_dic);
     assert!(err <= 1e-7 * scale, "{err:e} of {scale:e}");
 }
 
@@ -685,13 +682,9 @@ fn deflated_start_solves_the_coarse_problem_with_either_factor() {
         d.correct_start(m, &b, &mut x);
         let first = x.clone();
         d.correct_start(m, &b, &mut x);
-        let scale = first.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        let scale = max_abs(&first);
         assert!(scale > 0.0);
-        let moved = x
-            .iter()
-            .zip(&first)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
+        let moved = max_abs_diff(&x, &first);
         assert!(
             moved <= 1e-10 * scale,
             "envelope {envelope}: moved {moved:e} of {scale:e}"
