@@ -197,11 +197,7 @@ impl Deflation {
 
     /// x += sign · Z E⁻¹ rc, with the coarse right-hand side in `rc`.
     fn solve_and_prolong(&mut self, x: &mut [f64], sign: f64) {
-        if self.by_envelope {
-            self.envelope.solve_in_place(&mut self.rc);
-        } else {
-            self.chol.solve_in_place(&mut self.rc);
-        }
+        CoarseSolve::of(self.by_envelope, &self.envelope, &mut self.chol).solve(&mut self.rc);
         let (agg, rc) = (&self.agg, &self.rc);
         x.par_iter_mut()
             .with_min_len(1024)
@@ -232,11 +228,7 @@ impl Deflation {
             zta_col: &self.zta_col,
             zta_val: &self.zta_val,
             rc: DisjointWriter::new(&mut self.rc),
-            coarse: if self.by_envelope {
-                CoarseSolve::Envelope(&self.envelope)
-            } else {
-                CoarseSolve::Sparse(Mutex::new(&mut self.chol))
-            },
+            coarse: CoarseSolve::of(self.by_envelope, &self.envelope, &mut self.chol),
         }
     }
 }
@@ -256,6 +248,28 @@ pub(super) struct DeflationView<'a> {
 enum CoarseSolve<'a> {
     Envelope(&'a Envelope),
     Sparse(Mutex<&'a mut Cholesky>),
+}
+
+impl<'a> CoarseSolve<'a> {
+    /// The factor the last build made.
+    fn of(by_envelope: bool, envelope: &'a Envelope, chol: &'a mut Cholesky) -> Self {
+        if by_envelope {
+            Self::Envelope(envelope)
+        } else {
+            Self::Sparse(Mutex::new(chol))
+        }
+    }
+
+    /// x ← E⁻¹ x.
+    fn solve(&self, x: &mut [f64]) {
+        match self {
+            Self::Envelope(e) => e.solve_in_place(x),
+            Self::Sparse(chol) => chol
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .solve_in_place(x),
+        }
+    }
 }
 
 impl DeflationView<'_> {
@@ -281,14 +295,7 @@ impl DeflationView<'_> {
         }
         team.wait();
         if team.index == 0 {
-            let rc = self.rc.slice(0..nc);
-            match &self.coarse {
-                CoarseSolve::Envelope(e) => e.solve_in_place(rc),
-                CoarseSolve::Sparse(chol) => chol
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .solve_in_place(rc),
-            }
+            self.coarse.solve(self.rc.slice(0..nc));
         }
         team.wait();
         let rc = self.rc.read();
