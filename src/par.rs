@@ -58,40 +58,6 @@ fn chunk_sum(c: usize, n: usize, f: &(impl Fn(usize) -> f64 + Sync)) -> f64 {
     s
 }
 
-/// Below this length a chunked kernel doing O(10) work per entry (a sparse
-/// matrix row, say) runs on the calling thread.
-pub const PAR_MIN_HEAVY: usize = 2 * CHUNK;
-
-/// Run `f` on fixed chunks of `0..n` (in parallel from `par_from` entries
-/// on) and sum what the chunks return in chunk order: the result does not
-/// depend on the thread count. `f` may write to disjoint per-chunk output
-/// ranges.
-pub fn chunked_sum(
-    n: usize,
-    par_from: usize,
-    f: impl Fn(std::ops::Range<usize>) -> f64 + Sync,
-) -> f64 {
-    let chunks = n.div_ceil(CHUNK);
-    let range = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
-    if n < par_from || chunks > MAX_CHUNKS {
-        let mut s = 0.0;
-        for c in 0..chunks {
-            s += f(range(c));
-        }
-        return s;
-    }
-    let mut partial = [0.0f64; MAX_CHUNKS];
-    partial[..chunks]
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(c, p)| *p = f(range(c)));
-    let mut s = 0.0;
-    for p in &partial[..chunks] {
-        s += p;
-    }
-    s
-}
-
 /// Deterministic dot product.
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
