@@ -1,6 +1,7 @@
 //! Time the pieces of the pressure solve on a real matrix from a checkpoint.
-//! Usage: solver_profile CHECKPOINT SCENE VARIANT
-use mpslab::config::{load_scene, load_variant};
+//! Usage: solver_profile CHECKPOINT SCENE VARIANT [KEY=VALUE ...] (also times the
+//! candidate build and the pair refresh on that state)
+use mpslab::config::{load_scene, load_variant, Override};
 use mpslab::io::checkpoint::Checkpoint;
 use mpslab::linsolve::{CsrMatrix, Ic0};
 use mpslab::scene::Scene;
@@ -18,8 +19,10 @@ fn time<R>(reps: usize, mut f: impl FnMut() -> R) -> f64 {
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let scene = load_scene(Path::new(&a[2]), &[]).unwrap();
-    let variant = load_variant(Path::new(&a[3]), &[]).unwrap();
+    // Arguments after the third are overrides (`scene.geometry.h0=32`).
+    let sets: Vec<Override> = a[4..].iter().map(|s| Override::parse(s).unwrap()).collect();
+    let scene = load_scene(Path::new(&a[2]), &sets).unwrap();
+    let variant = load_variant(Path::new(&a[3]), &sets).unwrap();
     let ck = Checkpoint::read(Path::new(&a[1])).unwrap();
     let built = Scene::build(&scene).unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -40,6 +43,11 @@ fn main() {
             m.nnz(),
             rayon::current_num_threads()
         );
+        println!(
+            "candidates    {:.3} ms",
+            time(50, || sim.bench_neighbour_search())
+        );
+        println!("pair refresh  {:.3} ms", time(50, || sim.bench_weights()));
         if std::env::var("ONLY_FACTORISE").is_ok() {
             let mut ic = Ic0::default();
             println!(

@@ -113,6 +113,12 @@ pub struct CellGrid {
     /// vertical neighbours close in memory in long channels (a narrow
     /// matrix band and better cache use).
     columns: bool,
+    /// Cells per cut-off along the axis that cell numbers run along (1 on a
+    /// periodic axis): a query then reads one contiguous strip of cells per
+    /// neighbouring row or column, `2 split + 1` cells long, and tests
+    /// fewer particles outside the cut-off (2.25 cut-offs long for 4,
+    /// against 3 for square cells).
+    split: usize,
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell `c`.
     cell_start: Vec<u32>,
     /// Particle indices ordered by cell.
@@ -123,24 +129,42 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Bin `pos` into cells of at least `cut` on a side.
+    /// Bin `pos` into square cells of at least `cut` on a side.
     pub fn build(&mut self, space: &Space, cut: Real, pos: &[Vector]) {
+        self.build_split(space, cut, 1, pos);
+    }
+
+    /// Bin `pos` into cells of at least `cut` across and `cut / split`
+    /// along the axis that cell numbers run along (`split` is 1 when that
+    /// axis is periodic). The order of `sorted` depends on `split`.
+    pub fn build_split(&mut self, space: &Space, cut: Real, split: usize, pos: &[Vector]) {
         let lx = space.max[0] - space.min[0];
         let ly = space.max[1] - space.min[1];
         self.periodic = space.period_x.is_some();
+        self.origin = space.min;
+        self.columns = lx > ly;
+        // Numbers run along y in columns, along x in rows (never split when periodic).
+        let split = if !self.columns && self.periodic {
+            1
+        } else {
+            split.max(1)
+        };
+        self.split = split;
+        let (sx, sy) = if self.columns { (1, split) } else { (split, 1) };
         // Periodic boxes are tiled exactly (cells a little larger than the
-        // cut-off); open boxes use cells of exactly the cut-off.
+        // cut-off); open boxes use cells of exactly the cut-off (or its
+        // `split`-th part).
         if self.periodic {
             self.nx = ((lx / cut).floor() as usize).max(1);
             self.inv_cell[0] = self.nx as Real / lx;
         } else {
-            self.nx = ((lx / cut).ceil() as usize).max(1);
-            self.inv_cell[0] = 1.0 / cut;
+            let h = cut / sx as Real;
+            self.nx = ((lx / h).ceil() as usize).max(1);
+            self.inv_cell[0] = 1.0 / h;
         }
-        self.ny = ((ly / cut).ceil() as usize).max(1);
-        self.inv_cell[1] = 1.0 / cut;
-        self.origin = space.min;
-        self.columns = lx > ly;
+        let h = cut / sy as Real;
+        self.ny = ((ly / h).ceil() as usize).max(1);
+        self.inv_cell[1] = 1.0 / h;
         let ncell = self.nx * self.ny;
         let n = pos.len();
         self.particle_cell.resize(n, 0);
@@ -185,68 +209,67 @@ impl CellGrid {
             .for_each(|(k, p)| *p = pos[sorted[k] as usize]);
     }
 
-    /// Call `f(j)` for every particle in the 3×3 block of cells around `p`.
+    /// Call `f(indices, positions)` for every run of consecutive cells in
+    /// the block of cells that covers `[p − reach, p + reach]` on both axes
+    /// (positions as of the grid build), in ascending cell index: with
+    /// particles stored in the order of this grid's cells the indices come
+    /// out (almost) sorted. Points outside the box read the border cells.
     #[inline(always)]
-    pub fn for_each_near(&self, p: Vector, mut f: impl FnMut(u32)) {
-        self.for_each_near_pos(p, |j, _| f(j));
-    }
-
-    /// Call `f(j, r_j)` for every particle in the 3×3 block of cells around
-    /// `p` (positions as of the grid build), visiting cells in ascending cell
-    /// index: with particles stored in cell order the `j` come out (almost)
-    /// sorted.
-    #[inline(always)]
-    pub fn for_each_near_pos(&self, p: Vector, mut f: impl FnMut(u32, Vector)) {
-        let cx = ((p[0] - self.origin[0]) * self.inv_cell[0]).floor() as i64;
-        let cy = ((p[1] - self.origin[1]) * self.inv_cell[1]).floor() as i64;
-        let cx = cx.clamp(0, self.nx as i64 - 1);
-        let cy = cy.clamp(0, self.ny as i64 - 1);
+    pub fn for_each_strip(&self, p: Vector, reach: Real, mut f: impl FnMut(&[u32], &[Vector])) {
         let (nx, ny) = (self.nx as i64, self.ny as i64);
-        let mut visit = |x: i64, y: i64| {
-            let c = if self.columns {
-                (x * ny + y) as usize
-            } else {
-                (y * nx + x) as usize
-            };
-            let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            for (&j, &q) in self.sorted[a..b].iter().zip(&self.sorted_pos[a..b]) {
-                f(j, q);
-            }
+        let span = |v: Real, o: Real, inv: Real| {
+            (
+                ((v - reach - o) * inv).floor() as i64,
+                ((v + reach - o) * inv).floor() as i64,
+            )
         };
-        // The x offsets to visit (periodic wrap; every x once when there are fewer than 3).
-        let mut xs = [0i64; 3];
-        let mut nxs = 0;
-        if self.periodic && nx < 3 {
-            for x in 0..nx {
-                xs[nxs] = x;
-                nxs += 1;
-            }
-        } else {
-            for dx in -1..=1 {
-                let mut x = cx + dx;
-                if self.periodic {
-                    x = x.rem_euclid(nx);
-                } else if x < 0 || x >= nx {
-                    continue;
+        let (x0, x1) = span(p[0], self.origin[0], self.inv_cell[0]);
+        let (y0, y1) = span(p[1], self.origin[1], self.inv_cell[1]);
+        let (y0, y1) = (y0.clamp(0, ny - 1), y1.clamp(0, ny - 1));
+        // Cells c0..=c1 are consecutive in `sorted`: one slice.
+        let mut strip = |c0: i64, c1: i64| {
+            let (a, b) = (
+                self.cell_start[c0 as usize] as usize,
+                self.cell_start[c1 as usize + 1] as usize,
+            );
+            f(&self.sorted[a..b], &self.sorted_pos[a..b]);
+        };
+        if !self.periodic {
+            let (x0, x1) = (x0.clamp(0, nx - 1), x1.clamp(0, nx - 1));
+            if self.columns {
+                for x in x0..=x1 {
+                    strip(x * ny + y0, x * ny + y1);
                 }
-                xs[nxs] = x;
-                nxs += 1;
-            }
-        }
-        if self.periodic {
-            xs[..nxs].sort_unstable();
-        }
-        let (y0, y1) = ((cy - 1).max(0), (cy + 1).min(ny - 1));
-        if self.columns {
-            for &x in &xs[..nxs] {
+            } else {
                 for y in y0..=y1 {
-                    visit(x, y);
+                    strip(y * nx + x0, y * nx + x1);
                 }
+            }
+            return;
+        }
+        // Periodic in x: the wrapped columns, each once, ascending (all of
+        // them when the reach spans the period).
+        let mut buf = [0i64; 8];
+        let count = (x1 - x0 + 1) as usize;
+        let all = count >= self.nx || count > buf.len();
+        if !all {
+            for (k, x) in (x0..=x1).enumerate() {
+                buf[k] = x.rem_euclid(nx);
+            }
+            buf[..count].sort_unstable();
+        }
+        let xs = |k: usize| if all { k as i64 } else { buf[k] };
+        let m = if all { self.nx } else { count };
+        if self.columns {
+            for k in 0..m {
+                let x = xs(k);
+                strip(x * ny + y0, x * ny + y1);
             }
         } else {
             for y in y0..=y1 {
-                for &x in &xs[..nxs] {
-                    visit(x, y);
+                for k in 0..m {
+                    let c = y * nx + xs(k);
+                    strip(c, c);
                 }
             }
         }
@@ -282,6 +305,10 @@ fn cell_of(p: Vector, o: Vector, inv: [Real; 2], nx: usize, ny: usize, columns: 
 pub struct CandidateList {
     pub cut: Real,
     pub skin: Real,
+    /// Side of the grid's cells across the numbering (the cut-off unless
+    /// [`CandidateList::on_cells`] set it) and their split along it.
+    cell: Real,
+    split: usize,
     pub offsets: Vec<u32>,
     pub index: Vec<u32>,
     build_pos: Vec<Vector>,
@@ -290,6 +317,10 @@ pub struct CandidateList {
     pub builds: u64,
     chunks: Vec<BuildChunk>,
 }
+
+/// Cells per cut-off along the cell numbering in a candidate build on its
+/// own cells (see [`CellGrid::build_split`]).
+const BUILD_SPLIT: usize = 4;
 
 /// Rows per chunk of the candidate build.
 const BUILD_ROWS: usize = 256;
@@ -320,15 +351,28 @@ impl CandidateList {
         Self {
             cut: re_max + skin,
             skin,
+            cell: re_max + skin,
+            split: BUILD_SPLIT,
             ..Default::default()
         }
+    }
+
+    /// Bin on cells of `cell` across, split `split` times along the
+    /// numbering ([`CellGrid::build_split`]), whatever the cut-off: given
+    /// the cells by which the particles are sorted, the rows come out of the
+    /// cell walk nearly sorted, and sorting them costs little.
+    pub fn on_cells(mut self, cell: Real, split: usize) -> Self {
+        self.cell = cell;
+        self.split = split;
+        self
     }
 
     /// Rebuild from scratch for `pos`: one pass over the cells writing into
     /// per-chunk buffers (reused between builds), then one copy into CSR.
     pub fn build(&mut self, space: &Space, pos: &[Vector], kind: &[Kind]) {
         let n = pos.len();
-        self.grid.build(space, self.cut, pos);
+        self.grid.build_split(space, self.cell, self.split, pos);
+        let cut = self.cut;
         let cut2 = self.cut * self.cut;
         let nchunks = n.div_ceil(BUILD_ROWS);
         if self.chunks.len() < nchunks {
@@ -345,10 +389,21 @@ impl CandidateList {
                     let start = buf.idx.len();
                     if kind[i] != Kind::Dummy {
                         let pi = pos[i];
-                        grid.for_each_near_pos(pi, |j, pj| {
-                            if crate::math::norm2(space.delta(pi, pj)) < cut2 && j as usize != i {
-                                buf.idx.push(j);
+                        grid.for_each_strip(pi, cut, |ids, ps| {
+                            // Branch-free: every candidate is written, and
+                            // the length advances only for those kept (about
+                            // half are, so a branch would mispredict).
+                            buf.idx.reserve(ids.len());
+                            let base = buf.idx.len();
+                            let dst = &mut buf.idx.spare_capacity_mut()[..ids.len()];
+                            let mut k = 0;
+                            for (&j, &q) in ids.iter().zip(ps) {
+                                dst[k].write(j);
+                                let near = crate::math::norm2(space.delta(pi, q)) < cut2;
+                                k += (near & (j as usize != i)) as usize;
                             }
+                            // SAFETY: the first k spare slots were written above.
+                            unsafe { buf.idx.set_len(base + k) };
                         });
                         insertion_sort(&mut buf.idx[start..]);
                     }
@@ -592,36 +647,43 @@ impl Pairs {
                 };
                 let pi = pos[i];
                 let mut k = 0;
+                // Two passes. The first keeps the pairs inside re_max
+                // branch-free (each candidate is written at slot k, and k
+                // advances only when it is kept: a third or more fall
+                // outside, so a branch would mispredict), with r² parked in
+                // the weight slot; the second computes the weights of the
+                // kept pairs only.
                 for &j in &cand.index[range.clone()] {
                     let d = space.delta(pi, pos[j as usize]);
                     let r2 = d[0] * d[0] + d[1] * d[1];
-                    if r2 >= re_max2 {
-                        continue;
-                    }
-                    let r = r2.sqrt();
                     rj[k] = j;
                     rd[k] = d;
-                    rn[k] = if r < radii.number_density {
+                    rn[k] = r2;
+                    k += (r2 < re_max2) as usize;
+                }
+                for m in 0..k {
+                    let r = rn[m].sqrt();
+                    rn[m] = if r < radii.number_density {
                         K::w(r, radii.number_density)
                     } else {
                         0.0
                     };
                     if fill_grad {
-                        rg[k] = if r < radii.gradient {
+                        rg[m] = if r < radii.gradient {
                             K::w(r, radii.gradient)
                         } else {
                             0.0
                         };
                     }
                     if own_lap {
-                        rl[k] = if r < radii.laplacian {
+                        rl[m] = if r < radii.laplacian {
                             K::w(r, radii.laplacian)
                         } else {
                             0.0
                         };
                     }
                     if want_dw {
-                        rdw[k] = if r < radii.number_density {
+                        rdw[m] = if r < radii.number_density {
                             K::dw(r, radii.number_density)
                         } else {
                             0.0
@@ -629,14 +691,13 @@ impl Pairs {
                     }
                     if want_hl {
                         let d = crate::math::DIM as Real;
-                        rhl[k] = if r < radii.laplacian {
+                        rhl[m] = if r < radii.laplacian {
                             let rr = r.max(0.01 * radii.laplacian);
                             K::d2w(r, radii.laplacian) + (d - 3.0) * K::dw(r, radii.laplacian) / rr
                         } else {
                             0.0
                         };
                     }
-                    k += 1;
                 }
                 *len = k as u32;
             });
@@ -664,25 +725,43 @@ mod tests {
     /// including the periodic minimum image.
     #[test]
     fn candidate_list_matches_brute_force() {
-        for periodic in [false, true] {
-            let pos = jittered(600, 7);
+        // Wide boxes number cells by columns (split along y), tall ones by
+        // rows (split along x unless x is periodic).
+        for (wide, periodic) in [(true, false), (true, true), (false, false), (false, true)] {
+            let mut pos = jittered(600, 7);
+            let mut max = [2.0, 1.0];
+            if !wide {
+                pos.iter_mut().for_each(|p| p.swap(0, 1));
+                max.swap(0, 1);
+            }
             let kind = vec![Kind::Fluid; pos.len()];
             let space = Space {
                 min: [0.0, 0.0],
-                max: [2.0, 1.0],
-                period_x: periodic.then_some(2.0),
+                max,
+                period_x: periodic.then_some(max[0]),
             };
-            let mut cand = CandidateList::new(0.15, 0.03);
-            cand.build(&space, &pos, &kind);
-            for i in 0..pos.len() {
-                let mut brute: Vec<u32> = (0..pos.len())
-                    .filter(|&j| {
-                        j != i && crate::math::norm2(space.delta(pos[i], pos[j])) < 0.18 * 0.18
-                    })
-                    .map(|j| j as u32)
-                    .collect();
-                brute.sort_unstable();
-                assert_eq!(cand.row(i), &brute[..], "row {i}, periodic {periodic}");
+            // Cells of the cut-off, and cells smaller than it (the sort
+            // cells the simulation bins on), square or split.
+            for (cell, split) in [(None, 0), (Some(0.16), 1), (Some(0.16), 4), (Some(0.07), 1)] {
+                let mut cand = CandidateList::new(0.15, 0.03);
+                if let Some(c) = cell {
+                    cand = cand.on_cells(c, split);
+                }
+                cand.build(&space, &pos, &kind);
+                for i in 0..pos.len() {
+                    let mut brute: Vec<u32> = (0..pos.len())
+                        .filter(|&j| {
+                            j != i && crate::math::norm2(space.delta(pos[i], pos[j])) < 0.18 * 0.18
+                        })
+                        .map(|j| j as u32)
+                        .collect();
+                    brute.sort_unstable();
+                    assert_eq!(
+                        cand.row(i),
+                        &brute[..],
+                        "row {i}, wide {wide}, periodic {periodic}, cell {cell:?} split {split}"
+                    );
+                }
             }
         }
     }

@@ -151,14 +151,17 @@ pub fn run(
     pool.install(|| run_in_pool(scene, scene_file, variant, variant_file, opts, observers))
 }
 
-/// The configuration identity a checkpoint must match (end_time and the
-/// output settings may change: they do not affect the physics).
+/// The configuration identity a checkpoint must match (end_time, the
+/// output settings and the Verlet skin may change: they do not affect the
+/// physics, so a resume with another skin is bit-identical).
 fn config_identity(scene: &SceneConfig, variant: &VariantConfig) -> String {
     let mut s = scene.clone();
     s.end_time = 0.0;
     s.output = Default::default();
     s.probes.clear();
-    serde_json::to_string(&(s, variant)).unwrap_or_default()
+    let mut v = variant.clone();
+    v.neighbours.skin = 0.0;
+    serde_json::to_string(&(s, v)).unwrap_or_default()
 }
 
 /// Continue `sim` from `dir`'s checkpoint; returns its (step, time).
@@ -179,7 +182,7 @@ fn resume(
     if ck.config != identity {
         return Err(RunError::Resume {
             path: path.display().to_string(),
-            message: "the scene or variant differs from the checkpointed run (only end_time, probes and output may change)".into(),
+            message: "the scene or variant differs from the checkpointed run (only end_time, probes, output and neighbours.skin may change)".into(),
         });
     }
     sim.restore(&ck);
