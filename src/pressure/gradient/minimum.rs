@@ -37,9 +37,9 @@ pub fn minimum_pressure(pairs: &Pairs, kind: &[Kind], p: &[Real], i: usize) -> R
     let mut v = p[i];
     for k in pairs.range(i) {
         let j = pairs.j[k] as usize;
-        if pairs.w_grad(k) > 0.0 && kind[j] != Kind::Dummy {
-            v = v.min(p[j]);
-        }
+        // A select, not a branch: which pairs count is unpredictable.
+        let counts = (pairs.w_grad(k) > 0.0) & (kind[j] != Kind::Dummy);
+        v = if counts { v.min(p[j]) } else { v };
     }
     v
 }

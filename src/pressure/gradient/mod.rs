@@ -191,14 +191,16 @@ impl GradientFn<()> for Correct<'_> {
                 };
                 let (mut gx, mut gy) = (0.0, 0.0);
                 for k in pairs.range(i) {
-                    let w = pairs.w_grad(k);
-                    if w == 0.0 {
-                        continue;
-                    }
+                    // Pairs outside the gradient radius (w = 0) and dummy
+                    // neighbours add exactly zero: selected, not branched
+                    // over (which pairs count is unpredictable). r² > 0 for
+                    // w = 0, so they add 0, not NaN.
                     let j = pairs.j[k] as usize;
-                    if kind[j] == Kind::Dummy {
-                        continue;
-                    }
+                    let w = if kind[j] == Kind::Dummy {
+                        0.0
+                    } else {
+                        pairs.w_grad(k)
+                    };
                     let b_j = if G::READS_NEIGHBOUR_BASE {
                         bases[j]
                     } else {
