@@ -602,6 +602,7 @@ impl Pairs {
             DisjointWriter::new(&mut self.w_lap_own),
         );
         let offsets = &cand.offsets;
+        let simd = simd_available();
         self.len
             .par_iter_mut()
             .with_min_len(256)
@@ -661,48 +662,110 @@ impl Pairs {
                     rn[k] = r2;
                     k += (r2 < re_max2) as usize;
                 }
-                for m in 0..k {
-                    let r = rn[m].sqrt();
-                    rn[m] = if r < radii.number_density {
-                        K::w(r, radii.number_density)
-                    } else {
-                        0.0
-                    };
-                    if fill_grad {
-                        rg[m] = if r < radii.gradient {
-                            K::w(r, radii.gradient)
-                        } else {
-                            0.0
-                        };
-                    }
-                    if own_lap {
-                        rl[m] = if r < radii.laplacian {
-                            K::w(r, radii.laplacian)
-                        } else {
-                            0.0
-                        };
-                    }
-                    if want_dw {
-                        rdw[m] = if r < radii.number_density {
-                            K::dw(r, radii.number_density)
-                        } else {
-                            0.0
-                        };
-                    }
-                    if want_hl {
-                        let d = crate::math::DIM as Real;
-                        rhl[m] = if r < radii.laplacian {
-                            let rr = r.max(0.01 * radii.laplacian);
-                            K::d2w(r, radii.laplacian) + (d - 3.0) * K::dw(r, radii.laplacian) / rr
-                        } else {
-                            0.0
-                        };
-                    }
+                // One simple loop per weight array (each vectorises); the
+                // number-density weights overwrite r² last.
+                let r2s = &rn[..k];
+                if fill_grad {
+                    map_into(simd, &mut rg[..k], r2s, at(radii.gradient, K::w));
                 }
+                if own_lap {
+                    map_into(simd, &mut rl[..k], r2s, at(radii.laplacian, K::w));
+                }
+                if want_dw {
+                    map_into(simd, &mut rdw[..k], r2s, at(radii.number_density, K::dw));
+                }
+                if want_hl {
+                    let hl = |r: Real, re: Real| {
+                        let d = crate::math::DIM as Real;
+                        let rr = r.max(0.01 * re);
+                        K::d2w(r, re) + (d - 3.0) * K::dw(r, re) / rr
+                    };
+                    map_into(simd, &mut rhl[..k], r2s, at(radii.laplacian, hl));
+                }
+                map_in_place(simd, &mut rn[..k], at(radii.number_density, K::w));
                 *len = k as u32;
             });
         self.refreshes += 1;
     }
+}
+
+/// The weight `f(r, re)` of a pair at squared distance `r2`, zero from `re` on.
+#[inline(always)]
+fn at(re: Real, f: impl Fn(Real, Real) -> Real + Copy) -> impl Fn(Real) -> Real + Copy {
+    move |r2: Real| {
+        let r = r2.sqrt();
+        if r < re {
+            f(r, re)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Whether the weight loops may run their AVX2 builds (checked at run time,
+/// so the binary stays portable).
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `out[m] = f(src[m])`, with the AVX2 build when `simd`. The weight
+/// functions vectorise (square roots and divisions four at a time); without
+/// fast-math flags the compiler neither fuses nor reorders, so both builds
+/// give the same bits.
+#[inline(always)]
+fn map_into(simd: bool, out: &mut [Real], src: &[Real], f: impl Fn(Real) -> Real + Copy) {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: AVX2 was detected at run time.
+        return unsafe { map_into_avx2(out, src, f) };
+    }
+    let _ = simd;
+    map_into_plain(out, src, f)
+}
+
+#[inline(always)]
+fn map_into_plain(out: &mut [Real], src: &[Real], f: impl Fn(Real) -> Real) {
+    for (o, &s) in out.iter_mut().zip(src) {
+        *o = f(s);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn map_into_avx2(out: &mut [Real], src: &[Real], f: impl Fn(Real) -> Real) {
+    map_into_plain(out, src, f)
+}
+
+/// `v[m] = f(v[m])`, as [`map_into`].
+#[inline(always)]
+fn map_in_place(simd: bool, v: &mut [Real], f: impl Fn(Real) -> Real + Copy) {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: AVX2 was detected at run time.
+        return unsafe { map_in_place_avx2(v, f) };
+    }
+    let _ = simd;
+    map_in_place_plain(v, f)
+}
+
+#[inline(always)]
+fn map_in_place_plain(v: &mut [Real], f: impl Fn(Real) -> Real) {
+    for x in v.iter_mut() {
+        *x = f(*x);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn map_in_place_avx2(v: &mut [Real], f: impl Fn(Real) -> Real) {
+    map_in_place_plain(v, f)
 }
 
 #[cfg(test)]
