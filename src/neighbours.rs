@@ -113,12 +113,6 @@ pub struct CellGrid {
     /// vertical neighbours close in memory in long channels (a narrow
     /// matrix band and better cache use).
     columns: bool,
-    /// Cells per cut-off along the axis that cell numbers run along (1 on a
-    /// periodic axis): a query then reads one contiguous strip of cells per
-    /// neighbouring row or column, `2 split + 1` cells long, and tests
-    /// fewer particles outside the cut-off (2.25 cut-offs long for 4,
-    /// against 3 for square cells).
-    split: usize,
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell `c`.
     cell_start: Vec<u32>,
     /// Particle indices ordered by cell.
@@ -131,40 +125,22 @@ pub struct CellGrid {
 impl CellGrid {
     /// Bin `pos` into square cells of at least `cut` on a side.
     pub fn build(&mut self, space: &Space, cut: Real, pos: &[Vector]) {
-        self.build_split(space, cut, 1, pos);
-    }
-
-    /// Bin `pos` into cells of at least `cut` across and `cut / split`
-    /// along the axis that cell numbers run along (`split` is 1 when that
-    /// axis is periodic). The order of `sorted` depends on `split`.
-    pub fn build_split(&mut self, space: &Space, cut: Real, split: usize, pos: &[Vector]) {
         let lx = space.max[0] - space.min[0];
         let ly = space.max[1] - space.min[1];
         self.periodic = space.period_x.is_some();
-        self.origin = space.min;
-        self.columns = lx > ly;
-        // Numbers run along y in columns, along x in rows (never split when periodic).
-        let split = if !self.columns && self.periodic {
-            1
-        } else {
-            split.max(1)
-        };
-        self.split = split;
-        let (sx, sy) = if self.columns { (1, split) } else { (split, 1) };
         // Periodic boxes are tiled exactly (cells a little larger than the
-        // cut-off); open boxes use cells of exactly the cut-off (or its
-        // `split`-th part).
+        // cut-off); open boxes use cells of exactly the cut-off.
         if self.periodic {
             self.nx = ((lx / cut).floor() as usize).max(1);
             self.inv_cell[0] = self.nx as Real / lx;
         } else {
-            let h = cut / sx as Real;
-            self.nx = ((lx / h).ceil() as usize).max(1);
-            self.inv_cell[0] = 1.0 / h;
+            self.nx = ((lx / cut).ceil() as usize).max(1);
+            self.inv_cell[0] = 1.0 / cut;
         }
-        let h = cut / sy as Real;
-        self.ny = ((ly / h).ceil() as usize).max(1);
-        self.inv_cell[1] = 1.0 / h;
+        self.ny = ((ly / cut).ceil() as usize).max(1);
+        self.inv_cell[1] = 1.0 / cut;
+        self.origin = space.min;
+        self.columns = lx > ly;
         let ncell = self.nx * self.ny;
         let n = pos.len();
         self.particle_cell.resize(n, 0);
@@ -305,10 +281,9 @@ fn cell_of(p: Vector, o: Vector, inv: [Real; 2], nx: usize, ny: usize, columns: 
 pub struct CandidateList {
     pub cut: Real,
     pub skin: Real,
-    /// Side of the grid's cells across the numbering (the cut-off unless
-    /// [`CandidateList::on_cells`] set it) and their split along it.
+    /// Side of the grid's cells (the cut-off unless
+    /// [`CandidateList::on_cells`] set it).
     cell: Real,
-    split: usize,
     pub offsets: Vec<u32>,
     pub index: Vec<u32>,
     build_pos: Vec<Vector>,
@@ -317,10 +292,6 @@ pub struct CandidateList {
     pub builds: u64,
     chunks: Vec<BuildChunk>,
 }
-
-/// Cells per cut-off along the cell numbering in a candidate build on its
-/// own cells (see [`CellGrid::build_split`]).
-const BUILD_SPLIT: usize = 4;
 
 /// Rows per chunk of the candidate build.
 const BUILD_ROWS: usize = 256;
@@ -352,18 +323,15 @@ impl CandidateList {
             cut: re_max + skin,
             skin,
             cell: re_max + skin,
-            split: BUILD_SPLIT,
             ..Default::default()
         }
     }
 
-    /// Bin on cells of `cell` across, split `split` times along the
-    /// numbering ([`CellGrid::build_split`]), whatever the cut-off: given
-    /// the cells by which the particles are sorted, the rows come out of the
+    /// Bin on square cells of side `cell`, whatever the cut-off: given the
+    /// cells by which the particles are sorted, the rows come out of the
     /// cell walk nearly sorted, and sorting them costs little.
-    pub fn on_cells(mut self, cell: Real, split: usize) -> Self {
+    pub fn on_cells(mut self, cell: Real) -> Self {
         self.cell = cell;
-        self.split = split;
         self
     }
 
@@ -371,7 +339,7 @@ impl CandidateList {
     /// per-chunk buffers (reused between builds), then one copy into CSR.
     pub fn build(&mut self, space: &Space, pos: &[Vector], kind: &[Kind]) {
         let n = pos.len();
-        self.grid.build_split(space, self.cell, self.split, pos);
+        self.grid.build(space, self.cell, pos);
         let cut = self.cut;
         let cut2 = self.cut * self.cut;
         let nchunks = n.div_ceil(BUILD_ROWS);
@@ -788,8 +756,7 @@ mod tests {
     /// including the periodic minimum image.
     #[test]
     fn candidate_list_matches_brute_force() {
-        // Wide boxes number cells by columns (split along y), tall ones by
-        // rows (split along x unless x is periodic).
+        // Wide boxes number cells by columns, tall ones by rows.
         for (wide, periodic) in [(true, false), (true, true), (false, false), (false, true)] {
             let mut pos = jittered(600, 7);
             let mut max = [2.0, 1.0];
@@ -804,11 +771,11 @@ mod tests {
                 period_x: periodic.then_some(max[0]),
             };
             // Cells of the cut-off, and cells smaller than it (the sort
-            // cells the simulation bins on), square or split.
-            for (cell, split) in [(None, 0), (Some(0.16), 1), (Some(0.16), 4), (Some(0.07), 1)] {
+            // cells the simulation bins on).
+            for cell in [None, Some(0.16), Some(0.07)] {
                 let mut cand = CandidateList::new(0.15, 0.03);
                 if let Some(c) = cell {
-                    cand = cand.on_cells(c, split);
+                    cand = cand.on_cells(c);
                 }
                 cand.build(&space, &pos, &kind);
                 for i in 0..pos.len() {
@@ -822,11 +789,52 @@ mod tests {
                     assert_eq!(
                         cand.row(i),
                         &brute[..],
-                        "row {i}, wide {wide}, periodic {periodic}, cell {cell:?} split {split}"
+                        "row {i}, wide {wide}, periodic {periodic}, cell {cell:?}"
                     );
                 }
             }
         }
+    }
+
+    #[test]
+    fn weight_loops_give_the_same_bits_with_and_without_avx2() {
+        use crate::kernel::{Kernel, Quadratic};
+        if !simd_available() {
+            return; // nothing to compare on this machine
+        }
+        let re = 0.31;
+        let mut s = 11u64;
+        let mut r2s: Vec<Real> = (0..1000)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                1.2 * re * re * ((s >> 11) as f64 / (1u64 << 53) as f64)
+            })
+            .collect();
+        r2s.extend([0.0, 1e-12, re * re, re * re * (1.0 - 1e-16)]);
+        fn both(r2s: &[Real], f: impl Fn(Real) -> Real + Copy) {
+            let (mut a, mut b) = (vec![0.0; r2s.len()], vec![0.0; r2s.len()]);
+            map_into(false, &mut a, r2s, f);
+            map_into(true, &mut b, r2s, f);
+            let (mut c, mut d) = (r2s.to_vec(), r2s.to_vec());
+            map_in_place(false, &mut c, f);
+            map_in_place(true, &mut d, f);
+            for k in 0..r2s.len() {
+                assert_eq!(a[k].to_bits(), b[k].to_bits(), "r2 {}", r2s[k]);
+                assert_eq!(a[k].to_bits(), c[k].to_bits());
+                assert_eq!(c[k].to_bits(), d[k].to_bits());
+            }
+        }
+        both(&r2s, at(re, Standard::w));
+        both(&r2s, at(re, Standard::dw));
+        both(&r2s, at(re, Quadratic::w));
+        both(
+            &r2s,
+            at(re, |r, re| {
+                Standard::d2w(r, re) - Standard::dw(r, re) / r.max(0.01 * re)
+            }),
+        );
     }
 
     #[test]

@@ -102,10 +102,73 @@ fn targets(md: &mut String, d: &Data) {
         let _ = writeln!(md, "| linear solve ≤ half of the step | {solve:.1} ms of {sum:.1} ms timed stages ({:.0} %) | {} |", 100.0 * solve / sum, if solve <= 0.5 * sum { "yes" } else { "no" });
         let _ = writeln!(
             md,
-            "| 2 threads ≥ 1.6× faster than 1 | {speedup:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× (ablation rows: {:.1} ms on 1 thread) | {} |",
+            "| whole step, 2 threads ≥ 1.8× faster than 1 | {speedup:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× (ablation rows: {:.1} ms on 1 thread; measured at the revision above) | {} |",
             ratios.len(),
             f(&o[5]),
-            if speedup >= 1.6 { "yes" } else { "no" }
+            if speedup >= 1.8 { "yes" } else { "no" }
+        );
+    }
+    peer_targets(md);
+}
+
+/// The peer targets, from peers.csv (`benches/peers/peers.py`): mpslab as
+/// shipped (`variants/mps_basic.toml`, the rows whose settings start with
+/// "deflated") against MPS-Basic at the same tolerance, and mpslab's own
+/// 2-thread speed-up on that case, both per round.
+fn peer_targets(md: &mut String) {
+    let Ok(text) = std::fs::read_to_string(out_dir().join("peers.csv")) else {
+        return;
+    };
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .filter(|r: &Vec<String>| r.len() >= 5)
+        .collect();
+    let ms = |code: &str, prefix: &str, threads: &str, round: &str| {
+        rows.iter()
+            .find(|r| r[0] == code && r[1].starts_with(prefix) && r[2] == threads && r[3] == round)
+            .map(|r| f(&r[4]))
+    };
+    let rounds = unique(rows.iter().map(|r| r[3].clone()));
+    let range = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)))
+    };
+    for threads in ["1", "2"] {
+        let ratios: Vec<f64> = rounds
+            .iter()
+            .filter_map(|r| {
+                Some(
+                    ms("mps_basic", "BiCGSTAB to 1e-08", threads, r)?
+                        / ms("mpslab", "deflated", threads, r)?,
+                )
+            })
+            .collect();
+        if ratios.is_empty() {
+            continue;
+        }
+        let (lo, hi) = range(&ratios);
+        let m = median(ratios.clone());
+        let _ = writeln!(
+            md,
+            "| ≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md)) | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
+            ratios.len(),
+            if m >= 4.0 { "yes" } else { "no" }
+        );
+    }
+    let ratios: Vec<f64> = rounds
+        .iter()
+        .filter_map(|r| Some(ms("mpslab", "deflated", "1", r)? / ms("mpslab", "deflated", "2", r)?))
+        .collect();
+    if !ratios.is_empty() {
+        let (lo, hi) = range(&ratios);
+        let m = median(ratios.clone());
+        let _ = writeln!(
+            md,
+            "| whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md)) | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
+            ratios.len(),
+            if m >= 1.8 { "yes" } else { "no" }
         );
     }
 }
@@ -122,17 +185,18 @@ fn study(md: &mut String) {
         }
     }
     if study.is_empty() {
-        let _ = writeln!(md, "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 60 min | not run yet: `cargo run --release -- compare scenes/sweeps/resolution.toml` | – |\n");
+        let _ = writeln!(md, "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 10 min | not run yet: `cargo run --release -- compare scenes/sweeps/seed_study.toml --no-report` | – |\n");
     } else {
         let total: f64 = study.iter().map(|s| s.1.wall_seconds).sum();
         let done = study.len() == 3 && study.iter().all(|s| s.1.diverged.is_none());
         let _ = writeln!(
             md,
-            "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 60 min | {:.1} min over {} case(s){} | {} |\n",
+            "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 10 min | {:.1} min over {} case(s){}, `fast` at its own compressibility (c = 141 m/s), revision {} | {} |\n",
             total / 60.0,
             study.len(),
             if done { "" } else { " (incomplete or diverged)" },
-            if done && total <= 3600.0 { "yes" } else { "no" }
+            study[0].1.git_revision,
+            if done && total <= 600.0 { "yes" } else { "no" }
         );
         let _ = writeln!(md, "| case | particles | steps | wall time | per simulated second | peak RSS | status |\n|---|---|---|---|---|---|---|");
         for (h0, r) in &study {
@@ -152,7 +216,7 @@ fn study(md: &mut String) {
                     ))
             );
         }
-        let _ = writeln!(md, "\nFrom `runs/hydraulic-jump/fast__h*__l0.1/run.json` (`cargo run --release -- compare scenes/sweeps/resolution.toml`); the hydraulic-jump report shows the same runs' accuracy.\n");
+        let _ = writeln!(md, "\nFrom `runs/hydraulic-jump/fast__h*__l0.1/run.json` (`cargo run --release -- compare scenes/sweeps/seed_study.toml --no-report`, the l0 = 0.1 m runs of the resolution sweep); the hydraulic-jump report shows the same runs' accuracy.\n");
     }
 }
 

@@ -81,10 +81,6 @@ fn predictor_input<'a>(
 /// tied to it; keeping it keeps every earlier result bit for bit).
 const SORT_CELL_SKIN: Real = 0.3;
 
-/// Sort cells are split this many times along the cell numbering
-/// ([`CellGrid::build_split`](crate::neighbours::CellGrid::build_split)).
-const SORT_SPLIT: usize = 1;
-
 /// The side of the sort cells, which the candidate list bins on too (its
 /// rows then come out of the cell walk nearly sorted).
 fn sort_cell(constants: &Constants) -> Real {
@@ -176,7 +172,7 @@ impl Simulation {
         let initial_fluid = scene.particles.count(Kind::Fluid);
         Self {
             candidates: CandidateList::new(constants.radii.max(), skin)
-                .on_cells(sort_cell(&constants), SORT_SPLIT),
+                .on_cells(sort_cell(&constants)),
             constants,
             scene: scene.config.clone(),
             variant: variant.clone(),
@@ -303,12 +299,9 @@ impl Simulation {
     fn sort_by_cell(&mut self) {
         // Cells of a fixed size, not the candidate cut-off: the particle
         // order (and so every sum's round-off) must not depend on the skin.
-        self.candidates.grid.build_split(
-            &self.space,
-            sort_cell(&self.constants),
-            SORT_SPLIT,
-            &self.particles.pos,
-        );
+        self.candidates
+            .grid
+            .build(&self.space, sort_cell(&self.constants), &self.particles.pos);
         self.order.clear();
         self.order.extend_from_slice(&self.candidates.grid.sorted);
         self.particles.permute(&self.order, &mut self.permute);
