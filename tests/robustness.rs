@@ -78,7 +78,9 @@ fn the_verlet_skin_does_not_change_the_results() {
 }
 
 /// Guards checkpoints: N steps straight and k steps, checkpoint, resume for
-/// the rest give bit-identical particles (and the same probe rows).
+/// the rest give bit-identical particles (and the same probe rows), also
+/// when the resume changes the Verlet skin (which never changes results);
+/// a resume that changes the physics is refused.
 #[test]
 fn checkpoint_and_resume_is_bit_identical() {
     let dir = std::env::temp_dir().join(format!("mpslab-ck-{}", std::process::id()));
@@ -117,10 +119,34 @@ fn checkpoint_and_resume_is_bit_identical() {
     )
     .unwrap();
     assert!(first.record.status == Status::Completed);
+    let other_physics = variant_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/variants/seed.toml"),
+        &["free_surface.beta=0.95"],
+    );
+    let refused = run::run(
+        &scene,
+        "s",
+        &other_physics,
+        "v",
+        &RunOptions {
+            out_dir: Some(dir.join("b")),
+            resume: true,
+            ..Default::default()
+        },
+        &mut [],
+    );
+    assert!(
+        refused.is_err(),
+        "a resume with another beta must be refused"
+    );
+    let other_skin = variant_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/variants/seed.toml"),
+        &["neighbours.skin=0.3"],
+    );
     let resumed = run::run(
         &scene,
         "s",
-        &v,
+        &other_skin,
         "v",
         &RunOptions {
             out_dir: Some(dir.join("b")),
