@@ -119,43 +119,31 @@ fn checkpoint_and_resume_is_bit_identical() {
     )
     .unwrap();
     assert!(first.record.status == Status::Completed);
-    let other_physics = variant_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/variants/seed.toml"),
-        &["free_surface.beta=0.95"],
-    );
-    let refused = run::run(
-        &scene,
-        "s",
-        &other_physics,
-        "v",
-        &RunOptions {
-            out_dir: Some(dir.join("b")),
-            resume: true,
-            ..Default::default()
-        },
-        &mut [],
-    );
+    let seed_with = |set: &str| {
+        variant_file(
+            concat!(env!("CARGO_MANIFEST_DIR"), "/variants/seed.toml"),
+            &[set],
+        )
+    };
+    let resume = |v: &mpslab::config::VariantConfig| {
+        run::run(
+            &scene,
+            "s",
+            v,
+            "v",
+            &RunOptions {
+                out_dir: Some(dir.join("b")),
+                resume: true,
+                ..Default::default()
+            },
+            &mut [],
+        )
+    };
     assert!(
-        refused.is_err(),
+        resume(&seed_with("free_surface.beta=0.95")).is_err(),
         "a resume with another beta must be refused"
     );
-    let other_skin = variant_file(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/variants/seed.toml"),
-        &["neighbours.skin=0.3"],
-    );
-    let resumed = run::run(
-        &scene,
-        "s",
-        &other_skin,
-        "v",
-        &RunOptions {
-            out_dir: Some(dir.join("b")),
-            resume: true,
-            ..Default::default()
-        },
-        &mut [],
-    )
-    .unwrap();
+    let resumed = resume(&seed_with("neighbours.skin=0.3")).unwrap();
     assert_eq!(
         resumed.record.resumed_from.map(|r| r.0),
         Some(first.record.steps)

@@ -131,9 +131,21 @@ fn peer_targets(md: &mut String) {
             .map(|r| f(&r[4]))
     };
     let rounds = unique(rows.iter().map(|r| r[3].clone()));
-    let range = |v: &[f64]| {
-        v.iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)))
+    // A target row: the median of per-round ratios, their range, met or not.
+    let row = |md: &mut String, what: String, ratios: &[f64], target: f64| {
+        if ratios.is_empty() {
+            return;
+        }
+        let (lo, hi) = ratios
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        let m = median(ratios.to_vec());
+        let _ = writeln!(
+            md,
+            "| {what} | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
+            ratios.len(),
+            if m >= target { "yes" } else { "no" }
+        );
     };
     for threads in ["1", "2"] {
         let ratios: Vec<f64> = rounds
@@ -145,32 +157,23 @@ fn peer_targets(md: &mut String) {
                 )
             })
             .collect();
-        if ratios.is_empty() {
-            continue;
-        }
-        let (lo, hi) = range(&ratios);
-        let m = median(ratios.clone());
-        let _ = writeln!(
+        row(
             md,
-            "| ≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md)) | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
-            ratios.len(),
-            if m >= 4.0 { "yes" } else { "no" }
+            format!("≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md))"),
+            &ratios,
+            4.0,
         );
     }
     let ratios: Vec<f64> = rounds
         .iter()
         .filter_map(|r| Some(ms("mpslab", "deflated", "1", r)? / ms("mpslab", "deflated", "2", r)?))
         .collect();
-    if !ratios.is_empty() {
-        let (lo, hi) = range(&ratios);
-        let m = median(ratios.clone());
-        let _ = writeln!(
-            md,
-            "| whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md)) | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
-            ratios.len(),
-            if m >= 1.8 { "yes" } else { "no" }
-        );
-    }
+    row(
+        md,
+        "whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md))".into(),
+        &ratios,
+        1.8,
+    );
 }
 
 /// The seed's full study, from the run records of the resolution sweep.
