@@ -201,34 +201,61 @@ fn dam_break_front_matches_martin_moyce_and_stays_behind_ritter() {
 /// is read to ±l0/2 = ±5.6 % of hm). A bore driven by the wrong gravity, a
 /// lost column or a solver that does not converge misses by far more:
 /// S ∝ √g, and hm is set by the column's head.
+///
+/// The figures are ensemble means (the unperturbed run and four with
+/// positions moved by 1e-6 l0, seeds 1–4): at this spacing one run's S
+/// moved from −2.5 % to −6.1 % of Stoker's under a change of round-off
+/// alone, so a single run would test the round-off, not the scheme.
 #[test]
 fn bore_on_a_wet_bed_matches_stoker() {
     let v = variant("fast", &[]);
-    let b = cases::bore(&v, 0.3, 1.0 / 15.0, &[]).unwrap();
-    let (m, e, x) = (&b.measured, b.errors, b.exact);
+    let mut errors = Vec::new();
+    for seed in [None, Some(1), Some(2), Some(3), Some(4)] {
+        let sets: Vec<String> = seed
+            .map(|s| vec![format!("perturbation={{seed={s}}}")])
+            .unwrap_or_default();
+        let b = cases::bore(&v, 0.3, 1.0 / 15.0, &sets).unwrap();
+        let (m, e, x) = (&b.measured, b.errors, b.exact);
+        println!(
+            "bore (seed {seed:?}): hm {:.4} (exact {:.4}, {:+.1} %), S {:.4} ({:.4}, {:+.1} %), um {:.4} ({:.4}, {:+.1} %), {} samples",
+            m.depth,
+            x.0,
+            100.0 * e.0,
+            m.speed,
+            x.1,
+            100.0 * e.1,
+            m.velocity,
+            x.2,
+            100.0 * e.2,
+            m.samples
+        );
+        // The front breaks onto the still water, so a few pairs meet closely
+        // at the impact: at most 1 % of the fluid.
+        assert_stable("bore", &b.run, b.run.fluid_start / 100);
+        assert!(
+            m.samples >= 20,
+            "too few samples in the window: {}",
+            m.samples
+        );
+        errors.push(e);
+    }
+    let n = errors.len() as f64;
+    let mean = |f: fn(&(f64, f64, f64)) -> f64| errors.iter().map(f).sum::<f64>() / n;
+    let spread = |f: fn(&(f64, f64, f64)) -> f64| {
+        let m = mean(f);
+        (errors.iter().map(|e| (f(e) - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    };
+    let (depth, speed) = (mean(|e| e.0), mean(|e| e.1));
     println!(
-        "bore: hm {:.4} (exact {:.4}, {:+.1} %), S {:.4} ({:.4}, {:+.1} %), um {:.4} ({:.4}, {:+.1} %), {} samples",
-        m.depth,
-        x.0,
-        100.0 * e.0,
-        m.speed,
-        x.1,
-        100.0 * e.1,
-        m.velocity,
-        x.2,
-        100.0 * e.2,
-        m.samples
+        "bore ensemble of {}: depth {:+.1} ± {:.1} %, speed {:+.1} ± {:.1} %",
+        errors.len(),
+        100.0 * depth,
+        100.0 * spread(|e| e.0),
+        100.0 * speed,
+        100.0 * spread(|e| e.1)
     );
-    // The front breaks onto the still water, so a few pairs meet closely at
-    // the impact: at most 1 % of the fluid.
-    assert_stable("bore", &b.run, b.run.fluid_start / 100);
-    assert!(
-        m.samples >= 20,
-        "too few samples in the window: {}",
-        m.samples
-    );
-    assert!(e.0.abs() <= 0.05, "bore depth off Stoker by {:+.3}", e.0);
-    assert!(e.1.abs() <= 0.05, "bore speed off Stoker by {:+.3}", e.1);
+    assert!(depth.abs() <= 0.05, "bore depth off Stoker by {depth:+.3}");
+    assert!(speed.abs() <= 0.05, "bore speed off Stoker by {speed:+.3}");
 }
 
 // --------------------------------------------------------------------- drop
