@@ -162,13 +162,8 @@ pub struct Ic0 {
     l_ptr: Vec<u32>,
     l_col: Vec<u32>,
     l_val: Vec<f32>,
-    /// Strictly upper part of Lᵀ (= L by columns), by positions.
-    u_ptr: Vec<u32>,
-    u_col: Vec<u32>,
-    u_val: Vec<f32>,
     /// 1 / L_pp by positions.
     inv_diag: Vec<f64>,
-    u_fill: Vec<u32>,
     /// Dense work rows of the factorisation, one per range (over its rows)
     /// and one over all rows for the separator (reused).
     markers: Vec<Vec<f64>>,
@@ -370,7 +365,6 @@ impl Ic0 {
             &mut self.inv_diag,
             marker,
         )?;
-        self.transpose();
         Ok(())
     }
 
@@ -451,73 +445,6 @@ impl Ic0 {
         }
     }
 
-    /// Lᵀ by positions: each range's own entries in parallel, then the
-    /// separator rows' entries (which reach every range) in order, so every
-    /// row of Lᵀ lists its columns in elimination order.
-    fn transpose(&mut self) {
-        let n = self.n;
-        let nb = self.starts.len() - 1;
-        let nnz = self.l_col.len();
-        let separator = self.separator();
-        self.u_ptr.clear();
-        self.u_ptr.resize(n + 1, 0);
-        let (first, l_ptr, l_col, position) =
-            (&self.first, &self.l_ptr, &self.l_col, &self.position);
-        {
-            let wu = DisjointWriter::new(&mut self.u_ptr);
-            (0..nb).into_par_iter().for_each(|b| {
-                let (p0, p1) = (first[b], first[b + 1]);
-                // SAFETY: range b's columns are its own positions, so it
-                // counts into u_ptr[p0 + 1..p1 + 1] only.
-                let counts = unsafe { wu.slice(p0 + 1..p1 + 1) };
-                for &j in &l_col[l_ptr[p0] as usize..l_ptr[p1] as usize] {
-                    counts[position[j as usize] as usize - p0] += 1;
-                }
-            });
-        }
-        for &j in &l_col[l_ptr[separator.start] as usize..] {
-            self.u_ptr[position[j as usize] as usize + 1] += 1;
-        }
-        for p in 0..n {
-            self.u_ptr[p + 1] += self.u_ptr[p];
-        }
-        self.u_col.resize(nnz, 0);
-        self.u_val.resize(nnz, 0.0);
-        self.u_fill.clear();
-        self.u_fill.extend_from_slice(&self.u_ptr[..n]);
-        let (order, l_val, u_ptr) = (&self.order, &self.l_val, &self.u_ptr);
-        let scatter = |q: usize, uc: &mut [u32], uv: &mut [f32], fill: &mut [u32], p0, e0| {
-            for k in l_ptr[q] as usize..l_ptr[q + 1] as usize {
-                let p = position[l_col[k] as usize] as usize - p0;
-                let slot = fill[p] as usize - e0;
-                uc[slot] = order[q];
-                uv[slot] = l_val[k];
-                fill[p] += 1;
-            }
-        };
-        {
-            let (wc, wv, wf) = (
-                DisjointWriter::new(&mut self.u_col),
-                DisjointWriter::new(&mut self.u_val),
-                DisjointWriter::new(&mut self.u_fill),
-            );
-            (0..nb).into_par_iter().for_each(|b| {
-                let (p0, p1) = (first[b], first[b + 1]);
-                let (e0, e1) = (u_ptr[p0] as usize, u_ptr[p1] as usize);
-                // SAFETY: range b's transposed entries live in u_ptr[p0]..u_ptr[p1]
-                // and its fill cursors in u_fill[p0..p1]; ranges are disjoint.
-                let (uc, uv, fill) =
-                    unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wf.slice(p0..p1)) };
-                for q in p0..p1 {
-                    scatter(q, uc, uv, fill, p0, e0);
-                }
-            });
-        }
-        for q in separator {
-            scatter(q, &mut self.u_col, &mut self.u_val, &mut self.u_fill, 0, 0);
-        }
-    }
-
     /// z = (L Lᵀ)⁻¹ r: the ranges in parallel and the separator alone,
     /// forward then backward (on a team, as inside CG).
     pub fn apply(&self, r: &[f64], z: &mut [f64]) {
@@ -560,11 +487,11 @@ impl Ic0 {
 
     /// Backward sweep over range b's own rows.
     /// # Safety
-    /// As `sweep`.
+    /// As `scatter`.
     #[inline]
     unsafe fn backward(&self, b: usize, z: SharedSlice) {
         for p in (self.first[b]..self.first[b + 1]).rev() {
-            self.sweep(p, *z.0.add(self.order[p] as usize), z, self.upper());
+            self.scatter(p, z);
         }
     }
 
@@ -578,7 +505,7 @@ impl Ic0 {
             self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, self.lower());
         }
         for p in s.rev() {
-            self.sweep(p, *z.0.add(self.order[p] as usize), z, self.upper());
+            self.scatter(p, z);
         }
     }
 
@@ -588,13 +515,7 @@ impl Ic0 {
         (&self.l_ptr, &self.l_col, &self.l_val)
     }
 
-    /// Lᵀ by rows.
-    #[inline(always)]
-    fn upper(&self) -> Triangle<'_> {
-        (&self.u_ptr, &self.u_col, &self.u_val)
-    }
-
-    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of `tri` (L or Lᵀ).
+    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of `tri` (L).
     ///
     /// # Safety
     /// `z` has at least n entries. While ranges run in parallel, position p
@@ -610,6 +531,28 @@ impl Ic0 {
             s -= *val.get_unchecked(k) as f64 * *z.0.add(*col.get_unchecked(k) as usize);
         }
         *z.0.add(*self.order.get_unchecked(p) as usize) = s * *self.inv_diag.get_unchecked(p);
+    }
+
+    /// One step of the backward solve Lᵀ x = y by columns of Lᵀ (the rows
+    /// of L, so no transposed copy is built): x_p = y_p / L_pp, then
+    /// y_j −= L_pj x_p for the earlier rows j of row p. Positions are
+    /// taken in descending order, so y_p holds every later contribution
+    /// when p is reached.
+    ///
+    /// # Safety
+    /// `z` has at least n entries. Row p of L reaches only earlier rows of
+    /// its own range (when p is in a range, which only this thread sweeps)
+    /// or, for a separator row, range rows and earlier separator rows
+    /// while the separator runs alone.
+    #[inline(always)]
+    unsafe fn scatter(&self, p: usize, z: SharedSlice) {
+        let zp = z.0.add(*self.order.get_unchecked(p) as usize);
+        let x = *zp * *self.inv_diag.get_unchecked(p);
+        *zp = x;
+        for k in *self.l_ptr.get_unchecked(p) as usize..*self.l_ptr.get_unchecked(p + 1) as usize {
+            *z.0.add(*self.l_col.get_unchecked(k) as usize) -=
+                *self.l_val.get_unchecked(k) as f64 * x;
+        }
     }
 }
 
