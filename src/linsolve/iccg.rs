@@ -481,7 +481,7 @@ impl Ic0 {
     #[inline]
     unsafe fn forward(&self, b: usize, r: &[f64], z: SharedSlice) {
         for p in self.first[b]..self.first[b + 1] {
-            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, self.lower());
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z);
         }
     }
 
@@ -502,20 +502,14 @@ impl Ic0 {
     unsafe fn separator_sweeps(&self, r: &[f64], z: SharedSlice) {
         let s = self.separator();
         for p in s.clone() {
-            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z, self.lower());
+            self.sweep(p, *r.get_unchecked(self.order[p] as usize), z);
         }
         for p in s.rev() {
             self.scatter(p, z);
         }
     }
 
-    /// L by rows: (row pointers, columns, values).
-    #[inline(always)]
-    fn lower(&self) -> Triangle<'_> {
-        (&self.l_ptr, &self.l_col, &self.l_val)
-    }
-
-    /// z[order[p]] = (s − Σ_k L z) / L_pp over row p of `tri` (L).
+    /// z[order[p]] = (s − Σ_k L_pk z_k) / L_pp over row p of L.
     ///
     /// # Safety
     /// `z` has at least n entries. While ranges run in parallel, position p
@@ -524,8 +518,8 @@ impl Ic0 {
     /// thread) and separator rows (not written in this phase): nothing
     /// another thread writes.
     #[inline(always)]
-    unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice, tri: Triangle) {
-        let (ptr, col, val) = tri;
+    unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice) {
+        let (ptr, col, val) = (&self.l_ptr, &self.l_col, &self.l_val);
         let mut s = s;
         for k in *ptr.get_unchecked(p) as usize..*ptr.get_unchecked(p + 1) as usize {
             s -= *val.get_unchecked(k) as f64 * *z.0.add(*col.get_unchecked(k) as usize);
@@ -555,9 +549,6 @@ impl Ic0 {
         }
     }
 }
-
-/// One triangle of the factor by rows: (row pointers, columns, values).
-type Triangle<'a> = (&'a [u32], &'a [u32], &'a [f32]);
 
 /// A raw view of the solution vector shared by the sweeps of several
 /// threads (see `Ic0::sweep` for why their accesses never conflict).

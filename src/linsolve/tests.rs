@@ -351,7 +351,7 @@ fn mps_like(mx: usize, my: usize, shift: f64) -> CsrMatrix {
 
 /// Dense IC(0) of P A Pᵀ (P from `order`) on the pattern of its lower
 /// triangle, solved for r: the textbook algorithm, to check the sparse
-/// factor's reordering, separator and transpose against.
+/// factor's reordering, separator and backward sweep against.
 fn dense_ic0_apply(a: &CsrMatrix, order: &[u32], r: &[f64]) -> Vec<f64> {
     let n = a.n;
     let mut pos = vec![0; n];
