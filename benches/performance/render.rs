@@ -2,6 +2,7 @@
 
 use crate::common::*;
 use mpslab::report::plot::{self, Line, PALETTE};
+use mpslab::studies::hydraulic_jump::spread::Spread;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -88,10 +89,6 @@ fn targets(md: &mut String, d: &Data) {
     if let (Some(s), Some(o)) = (shipped, single) {
         let (ms, solve, sum) = (f(&s[5]), f(&s[8]), f(&s[9]));
         let ratios: Vec<f64> = scaling.iter().map(|r| f(&r[3])).collect();
-        let speedup = median(ratios.clone());
-        let (lo, hi) = ratios
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
         let _ = writeln!(md, "| target | measured | met |\n|---|---|---|");
         let _ = writeln!(
             md,
@@ -100,15 +97,35 @@ fn targets(md: &mut String, d: &Data) {
             if ms <= 30.0 { "yes" } else { "no" }
         );
         let _ = writeln!(md, "| linear solve ≤ half of the step | {solve:.1} ms of {sum:.1} ms timed stages ({:.0} %) | {} |", 100.0 * solve / sum, if solve <= 0.5 * sum { "yes" } else { "no" });
-        let _ = writeln!(
+        ratio_row(
             md,
-            "| whole step, 2 threads ≥ 1.8× faster than 1 | {speedup:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× (ablation rows: {:.1} ms on 1 thread; measured at the revision above) | {} |",
-            ratios.len(),
-            f(&o[5]),
-            if speedup >= 1.8 { "yes" } else { "no" }
+            "whole step, 2 threads ≥ 1.8× faster than 1",
+            &ratios,
+            1.8,
+            &format!(
+                " (ablation rows: {:.1} ms on 1 thread; measured at the revision above)",
+                f(&o[5])
+            ),
         );
     }
     peer_targets(md);
+}
+
+/// A target row of per-round ratios: their median against `target`, their
+/// range, and `detail` after it (nothing when there are no rounds).
+fn ratio_row(md: &mut String, what: &str, ratios: &[f64], target: f64, detail: &str) {
+    if ratios.is_empty() {
+        return;
+    }
+    let (s, m) = (Spread::of(ratios.iter().copied()), median(ratios.to_vec()));
+    let _ = writeln!(
+        md,
+        "| {what} | {m:.2}×: median of {} rounds, range {:.2}–{:.2}×{detail} | {} |",
+        ratios.len(),
+        s.min,
+        s.max,
+        if m >= target { "yes" } else { "no" }
+    );
 }
 
 /// The peer targets, from peers.csv (`benches/peers/peers.py`): mpslab as
@@ -116,37 +133,16 @@ fn targets(md: &mut String, d: &Data) {
 /// "deflated") against MPS-Basic at the same tolerance, and mpslab's own
 /// 2-thread speed-up on that case, both per round.
 fn peer_targets(md: &mut String) {
-    let Ok(text) = std::fs::read_to_string(out_dir().join("peers.csv")) else {
+    let Some(mut rows) = read_optional_csv("peers.csv") else {
         return;
     };
-    let rows: Vec<Vec<String>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .filter(|r: &Vec<String>| r.len() >= 5)
-        .collect();
+    rows.retain(|r| r.len() >= 5);
     let ms = |code: &str, prefix: &str, threads: &str, round: &str| {
         rows.iter()
             .find(|r| r[0] == code && r[1].starts_with(prefix) && r[2] == threads && r[3] == round)
             .map(|r| f(&r[4]))
     };
     let rounds = unique(rows.iter().map(|r| r[3].clone()));
-    // A target row: the median of per-round ratios, their range, met or not.
-    let row = |md: &mut String, what: String, ratios: &[f64], target: f64| {
-        if ratios.is_empty() {
-            return;
-        }
-        let (lo, hi) = ratios
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        let m = median(ratios.to_vec());
-        let _ = writeln!(
-            md,
-            "| {what} | {m:.2}×: median of {} rounds, range {lo:.2}–{hi:.2}× | {} |",
-            ratios.len(),
-            if m >= target { "yes" } else { "no" }
-        );
-    };
     for threads in ["1", "2"] {
         let ratios: Vec<f64> = rounds
             .iter()
@@ -157,22 +153,24 @@ fn peer_targets(md: &mut String) {
                 )
             })
             .collect();
-        row(
+        ratio_row(
             md,
-            format!("≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md))"),
+            &format!("≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md))"),
             &ratios,
             4.0,
+            "",
         );
     }
     let ratios: Vec<f64> = rounds
         .iter()
         .filter_map(|r| Some(ms("mpslab", "deflated", "1", r)? / ms("mpslab", "deflated", "2", r)?))
         .collect();
-    row(
+    ratio_row(
         md,
-        "whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md))".into(),
+        "whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md))",
         &ratios,
         1.8,
+        "",
     );
 }
 
