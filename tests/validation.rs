@@ -8,6 +8,7 @@ use mpslab::config::scene::Lattice;
 use mpslab::config::{load_variant, Override, VariantConfig};
 use mpslab::math::{Real, STANDARD_GRAVITY};
 use mpslab::particles::Kind;
+use mpslab::studies::hydraulic_jump::spread::Spread;
 use mpslab::studies::validation::{self as cases, Flow, RunInfo};
 
 fn variant(name: &str, sets: &[&str]) -> VariantConfig {
@@ -239,21 +240,22 @@ fn bore_on_a_wet_bed_matches_stoker() {
         );
         errors.push(e);
     }
-    let n = errors.len() as f64;
-    let mean = |f: fn(&(f64, f64, f64)) -> f64| errors.iter().map(f).sum::<f64>() / n;
-    let spread = |f: fn(&(f64, f64, f64)) -> f64| {
-        let m = mean(f);
-        (errors.iter().map(|e| (f(e) - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    };
-    let (depth, speed) = (mean(|e| e.0), mean(|e| e.1));
+    let depth = Spread::of(errors.iter().map(|e| e.0));
+    let speed = Spread::of(errors.iter().map(|e| e.1));
     println!(
         "bore ensemble of {}: depth {:+.1} ± {:.1} %, speed {:+.1} ± {:.1} %",
         errors.len(),
-        100.0 * depth,
-        100.0 * spread(|e| e.0),
-        100.0 * speed,
-        100.0 * spread(|e| e.1)
+        100.0 * depth.mean,
+        100.0 * depth.sd,
+        100.0 * speed.mean,
+        100.0 * speed.sd
     );
+    // Spread counts finite values only: a member that read NaN fails here.
+    assert!(
+        depth.n == errors.len() && speed.n == errors.len(),
+        "a member's bore reading is not finite: {errors:?}"
+    );
+    let (depth, speed) = (depth.mean, speed.mean);
     assert!(depth.abs() <= 0.05, "bore depth off Stoker by {depth:+.3}");
     assert!(speed.abs() <= 0.05, "bore speed off Stoker by {speed:+.3}");
 }
