@@ -1,6 +1,8 @@
 //! Time the pieces of the pressure solve on a real matrix from a checkpoint.
 //! Usage: solver_profile CHECKPOINT SCENE VARIANT [KEY=VALUE ...] (also times the
-//! candidate build and the pair refresh on that state)
+//! candidate build and the pair refresh on that state). ONLY_FACTORISE=RANGES
+//! times the IC(0) factorisation alone; ONLY_DIC=1 the DIC one with drop 0.25
+//! (the peer variant's preconditioner)
 use mpslab::config::{load_scene, load_variant, Override};
 use mpslab::io::checkpoint::Checkpoint;
 use mpslab::linsolve::{CsrMatrix, Ic0};
@@ -48,6 +50,17 @@ fn main() {
             time(50, || sim.bench_neighbour_search())
         );
         println!("pair refresh  {:.3} ms", time(50, || sim.bench_weights()));
+        if std::env::var("ONLY_DIC").is_ok() {
+            let cut: Vec<f64> = (0..m.n).map(|i| 0.25 * m.max_off_diagonal(i)).collect();
+            let mut ic = Ic0::with_factor(mpslab::linsolve::Factor::Dic);
+            for _ in 0..3 {
+                println!(
+                    "dic factorise {:.3} ms",
+                    time(200, || ic.factorise_dropped(&m, 2, Some(&cut)).unwrap())
+                );
+            }
+            return;
+        }
         if std::env::var("ONLY_FACTORISE").is_ok() {
             let mut ic = Ic0::default();
             println!(

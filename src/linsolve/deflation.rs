@@ -346,13 +346,21 @@ impl CoarseRows {
         self.e_val.clear();
         for ci in rows {
             // Row ci of Zᵀ A = Σ_{j ∈ aggregate ci} row j of A (A symmetric).
-            self.touched.clear();
-            for &j in &agg_rows[agg_ptr[ci] as usize..agg_ptr[ci + 1] as usize] {
+            // The first touch of a column (its sum still 0) is recorded
+            // without a branch: every column is written at slot `t`, which
+            // advances only on a first touch.
+            let members = &agg_rows[agg_ptr[ci] as usize..agg_ptr[ci + 1] as usize];
+            let visits: usize = members
+                .iter()
+                .map(|&j| (a.row_ptr[j as usize + 1] - a.row_ptr[j as usize]) as usize)
+                .sum();
+            self.touched.resize(visits.max(self.touched.len()), 0);
+            let mut t = 0;
+            for &j in members {
                 let (cols, vals) = a.row(j as usize);
                 for (&i, &v) in cols.iter().zip(vals) {
-                    if self.acc[i as usize] == 0.0 {
-                        self.touched.push(i);
-                    }
+                    self.touched[t] = i;
+                    t += (self.acc[i as usize] == 0.0) as usize;
                     self.acc[i as usize] += v;
                 }
             }
@@ -360,24 +368,30 @@ impl CoarseRows {
             // does not need them sorted). A sum that returns to exactly 0
             // lists its column twice; the second copy then carries 0.
             let row_start = self.zta_col.len();
-            for &i in &self.touched {
+            for &i in &self.touched[..t] {
                 let v = std::mem::replace(&mut self.acc[i as usize], 0.0);
                 self.zta_col.push(i);
                 self.zta_val.push(v);
             }
             self.zta_ptr.push(self.zta_col.len() as u32);
             // Row ci of E: the row of Zᵀ A summed by aggregate.
-            self.touched.clear();
+            let mut t = 0;
+            self.touched
+                .resize((self.zta_col.len() - row_start).max(self.touched.len()), 0);
             for k in row_start..self.zta_col.len() {
                 let g = agg[self.zta_col[k] as usize];
-                if self.acc[g as usize] == 0.0 {
-                    self.touched.push(g);
-                }
+                self.touched[t] = g;
+                t += (self.acc[g as usize] == 0.0) as usize;
                 self.acc[g as usize] += self.zta_val[k];
             }
-            self.touched.sort_unstable();
-            self.touched.dedup();
-            for &g in &self.touched {
+            let touched = &mut self.touched[..t];
+            touched.sort_unstable();
+            let mut last = None;
+            for &g in touched.iter() {
+                if last == Some(g) {
+                    continue;
+                }
+                last = Some(g);
                 let v = std::mem::replace(&mut self.acc[g as usize], 0.0);
                 if v != 0.0 || g as usize == ci {
                     self.e_col.push(g);

@@ -167,6 +167,10 @@ pub struct Ic0 {
     /// Dense work rows of the factorisation, one per range (over its rows)
     /// and one over all rows for the separator (reused).
     markers: Vec<Vec<f64>>,
+    /// With a drop cut: which entries of A are kept, and the diagonals
+    /// with the dropped ones lumped on ([`mark_kept`]).
+    kept: Vec<u8>,
+    lumped: Vec<f64>,
 }
 
 /// Where a row stands in the cut.
@@ -223,34 +227,66 @@ fn for_lower(
     }
 }
 
-/// Which entries of a row the factorisation keeps: all, or those with
-/// |a_ij| ≥ min(cut_i, cut_j) (see [`IccgParams::drop`]); the rest are
-/// lumped on the diagonal.
+/// Which entries of A the factorisation keeps: all, or (with a drop cut)
+/// those marked in `kept` (one flag per entry of A), the rest lumped on the
+/// diagonal, `diag`. See [`mark_kept`].
 #[derive(Clone, Copy)]
-struct Keep<'a>(Option<&'a [f64]>);
+struct Keep<'a>(Option<(&'a [u8], &'a [f64])>);
 
 impl Keep<'_> {
+    /// Whether entry `e` of A (an index into its `col`/`val`) is kept.
     #[inline(always)]
-    fn entry(self, i: usize, j: u32, x: f64) -> bool {
+    fn at(self, e: usize) -> bool {
+        self.flag(e) != 0
+    }
+
+    /// [`Keep::at`] as 0 or 1 (for branch-free counts).
+    #[inline(always)]
+    fn flag(self, e: usize) -> usize {
         match self.0 {
-            None => true,
-            Some(cut) => j as usize == i || x.abs() >= cut[i].min(cut[j as usize]),
+            None => 1,
+            Some((kept, _)) => kept[e] as usize,
         }
     }
 
     /// The diagonal of row i after lumping its dropped entries.
     #[inline(always)]
     fn diagonal(self, i: usize, cols: &[u32], vals: &[f64]) -> f64 {
-        let mut d = cols.binary_search(&(i as u32)).map_or(0.0, |k| vals[k]);
-        if self.0.is_some() {
-            for (&j, &x) in cols.iter().zip(vals) {
-                if !self.entry(i, j, x) {
-                    d += x;
-                }
-            }
+        match self.0 {
+            None => cols.binary_search(&(i as u32)).map_or(0.0, |k| vals[k]),
+            Some((_, diag)) => diag[i],
         }
-        d
     }
+}
+
+/// The drop decisions, once per factorisation: an off-diagonal a_ij is
+/// kept when |a_ij| ≥ min(cut_i, cut_j) (symmetric), and a row's dropped
+/// entries are added to its diagonal, in column order. Branch-free: about
+/// half the entries go, so a branch on each would mispredict, and the
+/// factorisation asks about each lower entry twice (count, then values).
+fn mark_kept(a: &CsrMatrix, cut: &[f64], kept: &mut Vec<u8>, diag: &mut Vec<f64>) {
+    kept.resize(a.nnz(), 0);
+    diag.resize(a.n, 0.0);
+    let wk = DisjointWriter::new(kept);
+    diag.par_iter_mut()
+        .with_min_len(512)
+        .enumerate()
+        .for_each(|(i, d)| {
+            let (c, v) = a.row(i);
+            let e = a.row_ptr[i] as usize;
+            // SAFETY: row i owns entries e..e + c.len().
+            let flags = unsafe { wk.slice(e..e + c.len()) };
+            let ci = cut[i];
+            // Adding +0.0 for a kept entry leaves the positive sum's bits
+            // as they are: the same diagonal as adding the dropped ones alone.
+            let mut sum = c.binary_search(&(i as u32)).map_or(0.0, |k| v[k]);
+            for ((f, &j), &x) in flags.iter_mut().zip(c).zip(v) {
+                let keep = (j as usize == i) | (x.abs() >= ci.min(cut[j as usize]));
+                *f = keep as u8;
+                sum += if keep { 0.0 } else { x };
+            }
+            *d = sum;
+        });
 }
 
 impl Ic0 {
@@ -278,21 +314,25 @@ impl Ic0 {
         ranges: usize,
         cut: Option<&[f64]>,
     ) -> Result<(), SolveError> {
-        let keep = Keep(cut);
+        if let Some(cut) = cut {
+            mark_kept(a, cut, &mut self.kept, &mut self.lumped);
+        }
         let dic = self.factor == Factor::Dic;
         let n = a.n;
         self.n = n;
         let nb = ranges.clamp(1, n.max(1));
         self.cut(a, nb);
+        let keep = Keep(cut.map(|_| (&self.kept[..], &self.lumped[..])));
         let separator = self.separator();
         let (order, position, shape) = (&self.order, &self.position, &self.shape);
         // Row lengths of L by positions.
         let nnz = super::row_pointers(&mut self.l_ptr, n, |p| {
             let i = order[p] as usize;
-            let (c, v) = a.row(i);
+            let c = a.row(i).0;
+            let e = a.row_ptr[i] as usize;
             let mut count = 0;
-            for_lower(c, i, shape, |k| keep.entry(i, c[k], v[k]), |_| count += 1);
-            count
+            for_lower(c, i, shape, |_| true, |k| count += keep.flag(e + k));
+            count as u32
         });
         self.l_col.resize(nnz, 0);
         self.l_val.resize(nnz, 0.0);
@@ -583,37 +623,66 @@ fn factorise_rows(
     for p in rows {
         let i = order[p] as usize;
         let (c, v) = a.row(i);
+        let e_row = a.row_ptr[i] as usize;
         let rs = l_ptr[p] as usize - e0;
         let mut len = 0;
         let aii = keep.diagonal(i, c, v);
-        for_lower(
-            c,
-            i,
-            shape,
-            |k| keep.entry(i, c[k], v[k]),
-            |k| {
-                let j = c[k];
-                let pj = position[j as usize] as usize;
-                // DIC: L_ij = a_ij / √d_j, no inner product.
-                let ja = l_ptr[pj] as usize - e0;
-                let jb = if dic { ja } else { l_ptr[pj + 1] as usize - e0 };
-                let mut s = 0.0f64;
-                for e in ja..jb {
-                    // SAFETY: row pj precedes row p in the same part (range or
-                    // separator), so its entries lie in col/val, and its columns
-                    // are rows this part reaches, inside `marker`.
-                    unsafe {
-                        s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
-                            * *val.get_unchecked(e) as f64;
+        if dic && keep.0.is_some() {
+            // DIC with drops: L_ij = a_ij / √d_j for every visited entry,
+            // written at slot len, which advances only for kept ones (no
+            // branch to mispredict); once the row is full the writes go to
+            // a sink. DIC reads no marker.
+            let cap = l_ptr[p + 1] as usize - e0 - rs;
+            let (mut sink_col, mut sink_val) = (0u32, 0.0f32);
+            for_lower(
+                c,
+                i,
+                shape,
+                |_| true,
+                |k| {
+                    let j = c[k];
+                    let pj = position[j as usize] as usize;
+                    let l = ((v[k] - 0.0) * inv[pj - q0]) as f32;
+                    let (dc, dv) = if len < cap {
+                        (&mut col[rs + len], &mut val[rs + len])
+                    } else {
+                        (&mut sink_col, &mut sink_val)
+                    };
+                    *dc = j;
+                    *dv = l;
+                    len += keep.flag(e_row + k);
+                },
+            );
+        } else {
+            for_lower(
+                c,
+                i,
+                shape,
+                |k| keep.at(e_row + k),
+                |k| {
+                    let j = c[k];
+                    let pj = position[j as usize] as usize;
+                    // DIC: L_ij = a_ij / √d_j, no inner product.
+                    let ja = l_ptr[pj] as usize - e0;
+                    let jb = if dic { ja } else { l_ptr[pj + 1] as usize - e0 };
+                    let mut s = 0.0f64;
+                    for e in ja..jb {
+                        // SAFETY: row pj precedes row p in the same part (range or
+                        // separator), so its entries lie in col/val, and its columns
+                        // are rows this part reaches, inside `marker`.
+                        unsafe {
+                            s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
+                                * *val.get_unchecked(e) as f64;
+                        }
                     }
-                }
-                let l = ((v[k] - s) * inv[pj - q0]) as f32;
-                col[rs + len] = j;
-                val[rs + len] = l;
-                marker[j as usize - lo] = l as f64;
-                len += 1;
-            },
-        );
+                    let l = ((v[k] - s) * inv[pj - q0]) as f32;
+                    col[rs + len] = j;
+                    val[rs + len] = l;
+                    marker[j as usize - lo] = l as f64;
+                    len += 1;
+                },
+            );
+        }
         debug_assert_eq!(rs + len, l_ptr[p + 1] as usize - e0);
         let mut sq = 0.0f64;
         for t in rs..rs + len {

@@ -608,6 +608,74 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
     }
 }
 
+/// DIC of `s` taken in the elimination order `order`, applied to `r`,
+/// straight from its definition: d_p = s_pp − Σ_{q<p} s_pq² / d_q and
+/// M = (D + L) D⁻¹ (D + L)ᵀ, L the strictly lower part in that order.
+fn dic_reference_apply(s: &CsrMatrix, order: &[u32], r: &[f64]) -> Vec<f64> {
+    let n = s.n;
+    let mut pos = vec![0usize; n];
+    for (p, &i) in order.iter().enumerate() {
+        pos[i as usize] = p;
+    }
+    // Lower part of the permuted matrix, by positions.
+    let lower: Vec<Vec<(usize, f64)>> = order
+        .iter()
+        .map(|&i| {
+            let (c, v) = s.row(i as usize);
+            c.iter()
+                .zip(v)
+                .map(|(&j, &x)| (pos[j as usize], x))
+                .filter(|&(q, _)| q < pos[i as usize])
+                .collect()
+        })
+        .collect();
+    let mut d = vec![0.0; n];
+    for p in 0..n {
+        d[p] = s.diag(order[p] as usize) - lower[p].iter().map(|&(q, x)| x * x / d[q]).sum::<f64>();
+    }
+    let mut y = vec![0.0; n];
+    for p in 0..n {
+        let rp = r[order[p] as usize];
+        y[p] = (rp - lower[p].iter().map(|&(q, x)| x * y[q]).sum::<f64>()) / d[p];
+    }
+    let mut w: Vec<f64> = (0..n).map(|p| d[p] * y[p]).collect();
+    for p in (0..n).rev() {
+        w[p] /= d[p];
+        let zp = w[p];
+        for &(q, x) in &lower[p] {
+            w[q] -= x * zp;
+        }
+    }
+    let mut z = vec![0.0; n];
+    for p in 0..n {
+        z[order[p] as usize] = w[p];
+    }
+    z
+}
+
+/// Guards the drop path of DIC (the kept entries compacted without a
+/// branch, the separator's rows visited in their own order): with one
+/// range and with two (a separator), the factor is DIC of the sparsified
+/// copy in the factor's elimination order, to the f32 storage of L.
+#[test]
+fn dropped_dic_is_dic_of_the_sparsified_copy() {
+    let a = mps_like(40, 30, 1e-3);
+    let s = sparsified(&a, 0.25);
+    let cut: Vec<f64> = (0..a.n).map(|i| 0.25 * a.max_off_diagonal(i)).collect();
+    let r: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.11).sin()).collect();
+    for ranges in [1, 2] {
+        let mut ic = Ic0::with_factor(Factor::Dic);
+        ic.factorise_dropped(&a, ranges, Some(&cut)).unwrap();
+        assert_eq!(ic.separator_len() > 0, ranges > 1);
+        let mut z = vec![0.0; a.n];
+        ic.apply(&r, &mut z);
+        let want = dic_reference_apply(&s, ic.elimination_order(), &r);
+        let scale = max_abs(&want);
+        let err = max_abs_diff(&z, &want);
+        assert!(err <= 1e-5 * scale, "ranges {ranges}: {err:e} of {scale:e}");
+    }
+}
+
 /// Guards `factor = "dic"`: on the five-point Laplacian IC(0) creates no
 /// inner products on its pattern (the rows it couples share no earlier
 /// column), so DIC is IC(0) there, bit for bit; on the wider MPS stencil the
