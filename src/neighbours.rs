@@ -291,6 +291,10 @@ pub struct CandidateList {
     /// Number of builds so far (a work counter for the run record).
     pub builds: u64,
     chunks: Vec<BuildChunk>,
+    /// First entry of each chunk's rows in `index` (scratch of the copy).
+    chunk_start: Vec<u32>,
+    /// New index of each particle during [`CandidateList::retain`].
+    remap: Vec<u32>,
 }
 
 /// Rows per chunk of the candidate build.
@@ -378,31 +382,94 @@ impl CandidateList {
                     buf.len.push((buf.idx.len() - start) as u32);
                 }
             });
+        self.concatenate(nchunks, n);
+        self.build_pos.clear();
+        self.build_pos.extend_from_slice(pos);
+        self.builds += 1;
+    }
+
+    /// Rows `0..n` from the first `nchunks` chunk buffers into `offsets`
+    /// and `index` (one prefix sum, then the chunks copied in parallel).
+    fn concatenate(&mut self, nchunks: usize, n: usize) {
         self.offsets.resize(n + 1, 0);
         self.offsets[0] = 0;
+        self.chunk_start.clear();
         let mut i = 0;
         for buf in &self.chunks[..nchunks] {
+            self.chunk_start.push(self.offsets[i]);
             for &l in &buf.len {
                 self.offsets[i + 1] = self.offsets[i] + l;
                 i += 1;
             }
         }
+        debug_assert_eq!(i, n);
         let total = self.offsets[n] as usize;
         self.index.resize(total, 0);
         let writer = DisjointWriter::new(&mut self.index);
-        let offsets = &self.offsets;
+        let starts = &self.chunk_start;
         self.chunks[..nchunks]
             .par_iter()
             .enumerate()
             .for_each(|(c, buf)| {
-                let a = offsets[c * BUILD_ROWS] as usize;
-                // SAFETY: chunk c owns the rows c*BUILD_ROWS.., a contiguous range of index.
+                let a = starts[c] as usize;
+                // SAFETY: chunk c owns its rows, a contiguous range of index.
                 let dst = unsafe { writer.slice(a..a + buf.idx.len()) };
                 dst.copy_from_slice(&buf.idx);
             });
-        self.build_pos.clear();
-        self.build_pos.extend_from_slice(pos);
-        self.builds += 1;
+    }
+
+    /// Drop the particles with `keep[i] == false` from the list, as the
+    /// particle arrays drop them (the survivors renumbered in order): the
+    /// list stays valid for the survivors' positions, so removing a few
+    /// particles (an outflow, an open edge) costs one pass over the list
+    /// instead of a rebuild. Rows stay sorted (the renumbering keeps order).
+    pub fn retain(&mut self, keep: &[bool]) {
+        let n_old = keep.len();
+        assert_eq!(
+            n_old + 1,
+            self.offsets.len(),
+            "retain: the list is of another particle count"
+        );
+        self.remap.clear();
+        let mut next = 0u32;
+        for &k in keep {
+            self.remap.push(next);
+            next += k as u32;
+        }
+        let nchunks = n_old.div_ceil(BUILD_ROWS);
+        if self.chunks.len() < nchunks {
+            self.chunks.resize_with(nchunks, Default::default);
+        }
+        let (offsets, index, remap) = (&self.offsets, &self.index, &self.remap);
+        self.chunks[..nchunks]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, buf)| {
+                buf.idx.clear();
+                buf.len.clear();
+                for i in (c * BUILD_ROWS..((c + 1) * BUILD_ROWS).min(n_old)).filter(|&i| keep[i]) {
+                    let row = &index[offsets[i] as usize..offsets[i + 1] as usize];
+                    // Branch-free, as in the build.
+                    buf.idx.reserve(row.len());
+                    let base = buf.idx.len();
+                    let dst = &mut buf.idx.spare_capacity_mut()[..row.len()];
+                    let mut k = 0;
+                    for &j in row {
+                        dst[k].write(remap[j as usize]);
+                        k += keep[j as usize] as usize;
+                    }
+                    // SAFETY: the first k spare slots were written above.
+                    unsafe { buf.idx.set_len(base + k) };
+                    buf.len.push(k as u32);
+                }
+            });
+        self.concatenate(nchunks, next as usize);
+        crate::particles::retain_by(&mut self.build_pos, keep);
+    }
+
+    /// Particles the list holds rows for.
+    pub fn rows(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
     }
 
     /// True when some particle has moved more than half the skin since the
@@ -794,6 +861,48 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Guards `retain`: dropping particles from a built list gives the list
+    /// a build on the survivors gives (rows renumbered, still sorted), with
+    /// dummy rows (empty) among them, and the rebuild test reads the
+    /// survivors' build positions.
+    #[test]
+    fn retained_list_is_the_list_built_on_the_survivors() {
+        let pos = jittered(900, 11);
+        let kind: Vec<Kind> = (0..pos.len())
+            .map(|i| {
+                if i % 17 == 0 {
+                    Kind::Dummy
+                } else {
+                    Kind::Fluid
+                }
+            })
+            .collect();
+        let space = Space {
+            min: [0.0, 0.0],
+            max: [2.0, 1.0],
+            period_x: None,
+        };
+        let keep: Vec<bool> = (0..pos.len()).map(|i| i % 7 != 3 && i % 11 != 5).collect();
+        let mut cand = CandidateList::new(0.15, 0.03).on_cells(0.16);
+        cand.build(&space, &pos, &kind);
+        cand.retain(&keep);
+        let (mut pos2, mut kind2) = (pos.clone(), kind.clone());
+        crate::particles::retain_by(&mut pos2, &keep);
+        crate::particles::retain_by(&mut kind2, &keep);
+        let mut fresh = CandidateList::new(0.15, 0.03).on_cells(0.16);
+        fresh.build(&space, &pos2, &kind2);
+        assert!(
+            pos2.len() < pos.len() * 9 / 10,
+            "{} of {}",
+            pos2.len(),
+            pos.len()
+        );
+        assert_eq!(cand.rows(), pos2.len());
+        assert_eq!(cand.offsets, fresh.offsets);
+        assert_eq!(cand.index, fresh.index);
+        assert!(!cand.needs_rebuild(&space, &pos2));
     }
 
     #[test]

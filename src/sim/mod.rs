@@ -374,6 +374,14 @@ impl Simulation {
         self.surface.resize(n, false);
         self.keep.clear();
         self.keep.extend(self.remove.iter().map(|r| !r));
+        // The candidate list drops the same particles and stays valid (no
+        // rebuild for an outflow's few removals), unless particles were
+        // appended after its build.
+        if self.candidates_valid && self.candidates.rows() == n {
+            self.candidates.retain(&self.keep);
+        } else {
+            self.candidates_valid = false;
+        }
         self.particles.retain(&self.keep);
         crate::particles::retain_by(&mut self.n, &self.keep);
         crate::particles::retain_by(&mut self.surface, &self.keep);
@@ -549,7 +557,10 @@ impl Simulation {
         // End of step: effects that add or remove particles.
         let (removed, added, changed) = self.run_effects(Stage::AfterStep, dt);
         if removed + added > 0 || changed {
-            self.candidates_valid = false;
+            // Removals alone kept the candidate list valid (apply_removal).
+            if added > 0 || changed {
+                self.candidates_valid = false;
+            }
             self.pairs_current = false;
             self.counters.removed += removed as u64;
             self.counters.added += added as u64;
