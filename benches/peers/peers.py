@@ -90,6 +90,32 @@ def build_mps_basic(src: Path, work: Path, eigen: Path, csv_dir: Path, argparse_
     return exe
 
 
+# A run is disturbed when the hypervisor gave more than this share of the
+# cores' time to other guests while it ran (the steal time of /proc/stat).
+STEAL_LIMIT = 0.05
+
+
+def steal_ticks():
+    """The machine's steal time so far, in clock ticks (None where unknown)."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+        return int(fields[8]) if fields[0] == "cpu" and len(fields) > 8 else None
+    except (OSError, ValueError):
+        return None
+
+
+def timed(fn):
+    """Run fn(); return its result and the steal share of the cores' time meanwhile."""
+    s0, t0 = steal_ticks(), time.time()
+    res = fn()
+    wall, s1 = time.time() - t0, steal_ticks()
+    steal = None
+    if s0 is not None and s1 is not None and wall > 0:
+        steal = (s1 - s0) / os.sysconf("SC_CLK_TCK") / (wall * os.cpu_count())
+    return res, wall, steal
+
+
 def git_revision(path: Path) -> str:
     try:
         return subprocess.run(["git", "-C", str(path), "rev-parse", "--short=12", "HEAD"],
@@ -181,19 +207,27 @@ def main():
 
     threads = [int(t) for t in args.threads.split(",")]
     # 3. OpenMP check on a short run.
-    probe = {}
-    for t in threads:
-        short = case / "short"
-        short.mkdir(exist_ok=True)
-        shutil.copy(case / "input.csv", short / "input.csv")
-        (short / "settings.yml").write_text((case / "settings.yml").read_text()
-                                            .replace(f"endTime: {end:e}", f"endTime: {40 * dt:e}")
-                                            .replace(f"outputPeriod: {end:e}", f"outputPeriod: {40 * dt:e}"))
-        probe[t] = run_mps_basic(exe, short, t, tol)["ms_per_step"]
+    probe, probe_steal = {}, {}
+    short = case / "short"
+    short.mkdir(exist_ok=True)
+    shutil.copy(case / "input.csv", short / "input.csv")
+    (short / "settings.yml").write_text((case / "settings.yml").read_text()
+                                        .replace(f"endTime: {end:e}", f"endTime: {40 * dt:e}")
+                                        .replace(f"outputPeriod: {end:e}", f"outputPeriod: {40 * dt:e}"))
+    # Up to three tries a minute apart: a busy host (steal time) can make
+    # two threads slower than one for a while.
+    for attempt in range(3):
+        for t in threads:
+            res, _, probe_steal[t] = timed(lambda: run_mps_basic(exe, short, t, tol))
+            probe[t] = res["ms_per_step"]
+        if len(threads) < 2 or probe[max(threads)] < probe[min(threads)]:
+            break
+        print(f"OpenMP check: {probe} ms per step, steal {probe_steal}; trying again in 60 s", flush=True)
+        time.sleep(60)
     if len(threads) > 1 and not probe[max(threads)] < probe[min(threads)]:
         sys.exit(f"error: MPS-Basic is not faster on {max(threads)} threads than on {min(threads)} "
-                 f"({probe} ms per step): the OpenMP build did not take, or other work shares the cores "
-                 "(OpenMP threads spin while they wait); run it on a quiet machine")
+                 f"({probe} ms per step, steal share {probe_steal}): the OpenMP build did not take, or other "
+                 "work shares the cores (OpenMP threads spin while they wait); run it on a quiet machine")
 
     # Plain ICCG: IC(0) of the full matrix, no deflation (the shipped
     # solver before this benchmark existed).
@@ -209,19 +243,25 @@ def main():
     for r in range(args.rounds):
         for t in threads:
             order = configs if (r + t) % 2 == 0 else configs[::-1]
+            group = []
             for code, setting, fn in order:
-                t0 = time.time()
-                res = fn(t)
+                res, wall, steal = timed(lambda: fn(t))
                 print(f"round {r} threads {t} {code:9s} {setting:36s} {res['ms_per_step']:8.1f} ms/step "
-                      f"{res['iterations']:6.1f} it  front {res['front']}  ({time.time() - t0:.0f} s)", flush=True)
-                rows.append(dict(code=code, settings=setting, threads=t, round=r, **res))
+                      f"{res['iterations']:6.1f} it  front {res['front']}  ({wall:.0f} s, steal "
+                      f"{'?' if steal is None else f'{100 * steal:.0f} %'})", flush=True)
+                group.append(dict(code=code, settings=setting, threads=t, round=r, **res,
+                                  steal="" if steal is None else steal))
+            # A round's ratios compare its runs: one disturbed run disturbs them all.
+            disturbed = any(g["steal"] != "" and g["steal"] > STEAL_LIMIT for g in group)
+            rows += [dict(g, disturbed=disturbed) for g in group]
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "peers.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["code", "settings", "threads", "round", "ms_per_step", "iterations",
-                                          "dirichlet_rows", "steps", "front"])
+                                          "dirichlet_rows", "steps", "front", "steal", "disturbed"])
         w.writeheader()
         for row in rows:
-            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in row.items()})
+            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else str(v).lower() if isinstance(v, bool) else v)
+                        for k, v in row.items()})
     write_report(args, rows, mismatches, probe, exe, l0, dt, end)
 
 
@@ -263,12 +303,16 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
         "Iterations are the mean per pressure solve. Each round runs every configuration once per thread count, "
         "the order alternating between rounds; a ratio compares runs of one round.",
         "",
+        f"A round is **disturbed** when, during one of its runs, the hypervisor gave more than {100 * STEAL_LIMIT:.0f} % "
+        "of the cores' time to other guests (steal time, /proc/stat): such rounds are listed but left out of the "
+        "medians, unless every round of a thread count is disturbed (then the summary says so).",
+        "",
         "| round | threads | MPS-Basic 1e-8 (ms) | it. | mpslab deflated DIC-CG 1e-8 (ms) | it. | Dirichlet rows "
         "| **ratio at equal tolerance** | mpslab plain ICCG 1e-8 (ms) | it. | ratio, plain ICCG "
-        "| MPS-Basic default (ms) | it. | ratio at each code's default |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| MPS-Basic default (ms) | it. | ratio at each code's default | steal (largest) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    summary = {}
+    summary, disturbed_rounds = {}, {}
     for t in threads:
         for r in range(args.rounds):
             a = pick("mps_basic", "BiCGSTAB to 1e-08", t, r)
@@ -279,11 +323,21 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
                 continue
             ra, rc = a["ms_per_step"] / b["ms_per_step"], c["ms_per_step"] / b["ms_per_step"]
             rp = a["ms_per_step"] / p["ms_per_step"]
-            summary.setdefault(t, []).append((ra, rc, b["ms_per_step"], rp, a["ms_per_step"]))
+            steals = [x["steal"] for x in (a, b, p, c) if x.get("steal", "") != ""]
+            steal = f"{100 * max(steals):.0f} %" if steals else "?"
+            entry = (ra, rc, b["ms_per_step"], rp, a["ms_per_step"])
+            if a.get("disturbed"):
+                disturbed_rounds.setdefault(t, []).append(entry)
+                steal += ", disturbed"
+            else:
+                summary.setdefault(t, []).append(entry)
             lines.append(f"| {r} | {t} | {a['ms_per_step']:.1f} | {a['iterations']:.0f} | {b['ms_per_step']:.1f} | "
                          f"{b['iterations']:.1f} | {b['dirichlet_rows']:.0f} | **{ra:.2f}×** | {p['ms_per_step']:.1f} | "
                          f"{p['iterations']:.1f} | {rp:.2f}× | {c['ms_per_step']:.1f} | {c['iterations']:.0f} | "
-                         f"{rc:.2f}× |")
+                         f"{rc:.2f}× | {steal} |")
+    all_disturbed = [t for t in disturbed_rounds if t not in summary]
+    for t in all_disturbed:
+        summary[t] = disturbed_rounds[t]
     lines += ["", "| threads | median ratio at equal tolerance, deflated DIC-CG (range) | plain ICCG "
                   "| median ratio at each code's default | target ≥ 4× at equal tolerance |",
               "|---|---|---|---|---|"]
@@ -292,6 +346,11 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
         de = sorted(x[1] for x in v)
         pl = sorted(x[3] for x in v)
         met = "met" if statistics.median(eq) >= 4.0 else "**missed**"
+        dropped = len(disturbed_rounds.get(t, []))
+        if t in all_disturbed:
+            met += " (every round disturbed: the medians are over disturbed rounds)"
+        elif dropped:
+            met += f" ({dropped} disturbed round(s) left out)"
         lines.append(f"| {t} | {statistics.median(eq):.2f}× ({eq[0]:.2f}–{eq[-1]:.2f}) | {statistics.median(pl):.2f}× | "
                      f"{statistics.median(de):.2f}× | {met} |")
     if len(summary) > 1:

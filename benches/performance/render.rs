@@ -137,40 +137,55 @@ fn peer_targets(md: &mut String) {
         return;
     };
     rows.retain(|r| r.len() >= 5);
-    let ms = |code: &str, prefix: &str, threads: &str, round: &str| {
+    // A row's ms per step; None for a round the script marked disturbed
+    // (steal time above its limit) while `skip_disturbed`.
+    let ms = |code: &str, prefix: &str, threads: &str, round: &str, skip_disturbed: bool| {
         rows.iter()
             .find(|r| r[0] == code && r[1].starts_with(prefix) && r[2] == threads && r[3] == round)
+            .filter(|r| !(skip_disturbed && r.get(10).is_some_and(|d| d == "true")))
             .map(|r| f(&r[4]))
     };
     let rounds = unique(rows.iter().map(|r| r[3].clone()));
+    // Per-round ratios over the undisturbed rounds, or over all of them
+    // (said in the row) when every round was disturbed.
+    let per_round = |ratio: &dyn Fn(&str, bool) -> Option<f64>| -> (Vec<f64>, &'static str) {
+        let quiet: Vec<f64> = rounds.iter().filter_map(|r| ratio(r, true)).collect();
+        if quiet.is_empty() {
+            let all: Vec<f64> = rounds.iter().filter_map(|r| ratio(r, false)).collect();
+            let note = if all.is_empty() {
+                ""
+            } else {
+                " (every round disturbed by steal time)"
+            };
+            (all, note)
+        } else {
+            (quiet, "")
+        }
+    };
     for threads in ["1", "2"] {
-        let ratios: Vec<f64> = rounds
-            .iter()
-            .filter_map(|r| {
-                Some(
-                    ms("mps_basic", "BiCGSTAB to 1e-08", threads, r)?
-                        / ms("mpslab", "deflated", threads, r)?,
-                )
-            })
-            .collect();
+        let (ratios, note) = per_round(&|r, skip| {
+            Some(
+                ms("mps_basic", "BiCGSTAB to 1e-08", threads, r, skip)?
+                    / ms("mpslab", "deflated", threads, r, skip)?,
+            )
+        });
         ratio_row(
             md,
             &format!("≥ 4× MPS-Basic per step at equal physics and tolerance (1e-8), {threads} thread(s), dam break ([peers.md](peers.md))"),
             &ratios,
             4.0,
-            "",
+            note,
         );
     }
-    let ratios: Vec<f64> = rounds
-        .iter()
-        .filter_map(|r| Some(ms("mpslab", "deflated", "1", r)? / ms("mpslab", "deflated", "2", r)?))
-        .collect();
+    let (ratios, note) = per_round(&|r, skip| {
+        Some(ms("mpslab", "deflated", "1", r, skip)? / ms("mpslab", "deflated", "2", r, skip)?)
+    });
     ratio_row(
         md,
         "whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md))",
         &ratios,
         1.8,
-        "",
+        note,
     );
 }
 
