@@ -307,6 +307,31 @@ struct BuildChunk {
     len: Vec<u32>,
 }
 
+/// Call `row(i, buffer)` for the rows `0..n`, in chunks of [`BUILD_ROWS`]
+/// consecutive rows run in parallel, each chunk appending to its own
+/// buffer (cleared first, kept between calls); returns the chunk count.
+fn fill_chunks(
+    chunks: &mut Vec<BuildChunk>,
+    n: usize,
+    row: impl Fn(usize, &mut BuildChunk) + Sync,
+) -> usize {
+    let nchunks = n.div_ceil(BUILD_ROWS);
+    if chunks.len() < nchunks {
+        chunks.resize_with(nchunks, Default::default);
+    }
+    chunks[..nchunks]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(c, buf)| {
+            buf.idx.clear();
+            buf.len.clear();
+            for i in c * BUILD_ROWS..((c + 1) * BUILD_ROWS).min(n) {
+                row(i, buf);
+            }
+        });
+    nchunks
+}
+
 /// Insertion sort: linear on the nearly sorted rows the ordered cell walk produces.
 #[inline]
 fn insertion_sort(v: &mut [u32]) {
@@ -346,42 +371,31 @@ impl CandidateList {
         self.grid.build(space, self.cell, pos);
         let cut = self.cut;
         let cut2 = self.cut * self.cut;
-        let nchunks = n.div_ceil(BUILD_ROWS);
-        if self.chunks.len() < nchunks {
-            self.chunks.resize_with(nchunks, Default::default);
-        }
         let grid = &self.grid;
-        self.chunks[..nchunks]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, buf)| {
-                buf.idx.clear();
-                buf.len.clear();
-                for i in c * BUILD_ROWS..((c + 1) * BUILD_ROWS).min(n) {
-                    let start = buf.idx.len();
-                    if kind[i] != Kind::Dummy {
-                        let pi = pos[i];
-                        grid.for_each_strip(pi, cut, |ids, ps| {
-                            // Branch-free: every candidate is written, and
-                            // the length advances only for those kept (about
-                            // half are, so a branch would mispredict).
-                            buf.idx.reserve(ids.len());
-                            let base = buf.idx.len();
-                            let dst = &mut buf.idx.spare_capacity_mut()[..ids.len()];
-                            let mut k = 0;
-                            for (&j, &q) in ids.iter().zip(ps) {
-                                dst[k].write(j);
-                                let near = crate::math::norm2(space.delta(pi, q)) < cut2;
-                                k += (near & (j as usize != i)) as usize;
-                            }
-                            // SAFETY: the first k spare slots were written above.
-                            unsafe { buf.idx.set_len(base + k) };
-                        });
-                        insertion_sort(&mut buf.idx[start..]);
+        let nchunks = fill_chunks(&mut self.chunks, n, |i, buf| {
+            let start = buf.idx.len();
+            if kind[i] != Kind::Dummy {
+                let pi = pos[i];
+                grid.for_each_strip(pi, cut, |ids, ps| {
+                    // Branch-free: every candidate is written, and
+                    // the length advances only for those kept (about
+                    // half are, so a branch would mispredict).
+                    buf.idx.reserve(ids.len());
+                    let base = buf.idx.len();
+                    let dst = &mut buf.idx.spare_capacity_mut()[..ids.len()];
+                    let mut k = 0;
+                    for (&j, &q) in ids.iter().zip(ps) {
+                        dst[k].write(j);
+                        let near = crate::math::norm2(space.delta(pi, q)) < cut2;
+                        k += (near & (j as usize != i)) as usize;
                     }
-                    buf.len.push((buf.idx.len() - start) as u32);
-                }
-            });
+                    // SAFETY: the first k spare slots were written above.
+                    unsafe { buf.idx.set_len(base + k) };
+                });
+                insertion_sort(&mut buf.idx[start..]);
+            }
+            buf.len.push((buf.idx.len() - start) as u32);
+        });
         self.concatenate(nchunks, n);
         self.build_pos.clear();
         self.build_pos.extend_from_slice(pos);
@@ -436,33 +450,25 @@ impl CandidateList {
             self.remap.push(next);
             next += k as u32;
         }
-        let nchunks = n_old.div_ceil(BUILD_ROWS);
-        if self.chunks.len() < nchunks {
-            self.chunks.resize_with(nchunks, Default::default);
-        }
         let (offsets, index, remap) = (&self.offsets, &self.index, &self.remap);
-        self.chunks[..nchunks]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, buf)| {
-                buf.idx.clear();
-                buf.len.clear();
-                for i in (c * BUILD_ROWS..((c + 1) * BUILD_ROWS).min(n_old)).filter(|&i| keep[i]) {
-                    let row = &index[offsets[i] as usize..offsets[i + 1] as usize];
-                    // Branch-free, as in the build.
-                    buf.idx.reserve(row.len());
-                    let base = buf.idx.len();
-                    let dst = &mut buf.idx.spare_capacity_mut()[..row.len()];
-                    let mut k = 0;
-                    for &j in row {
-                        dst[k].write(remap[j as usize]);
-                        k += keep[j as usize] as usize;
-                    }
-                    // SAFETY: the first k spare slots were written above.
-                    unsafe { buf.idx.set_len(base + k) };
-                    buf.len.push(k as u32);
-                }
-            });
+        let nchunks = fill_chunks(&mut self.chunks, n_old, |i, buf| {
+            if !keep[i] {
+                return;
+            }
+            let row = &index[offsets[i] as usize..offsets[i + 1] as usize];
+            // Branch-free, as in the build.
+            buf.idx.reserve(row.len());
+            let base = buf.idx.len();
+            let dst = &mut buf.idx.spare_capacity_mut()[..row.len()];
+            let mut k = 0;
+            for &j in row {
+                dst[k].write(remap[j as usize]);
+                k += keep[j as usize] as usize;
+            }
+            // SAFETY: the first k spare slots were written above.
+            unsafe { buf.idx.set_len(base + k) };
+            buf.len.push(k as u32);
+        });
         self.concatenate(nchunks, next as usize);
         crate::particles::retain_by(&mut self.build_pos, keep);
     }
