@@ -642,7 +642,7 @@ fn factorise_rows(
                 |k| {
                     let j = c[k];
                     let pj = position[j as usize] as usize;
-                    let l = ((v[k] - 0.0) * inv[pj - q0]) as f32;
+                    let l = (v[k] * inv[pj - q0]) as f32;
                     let (dc, dv) = if len < cap {
                         (&mut col[rs + len], &mut val[rs + len])
                     } else {
