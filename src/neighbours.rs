@@ -295,6 +295,126 @@ pub struct CandidateList {
     chunk_start: Vec<u32>,
     /// New index of each particle during [`CandidateList::retain`].
     remap: Vec<u32>,
+    /// Scratch of the relative-motion test in [`CandidateList::needs_rebuild`].
+    motion: MotionBlocks,
+}
+
+/// Most rings of blocks the relative-motion test looks across; beyond, the
+/// list is rebuilt (the particles have moved several cut-offs).
+const MOTION_RINGS: usize = 4;
+
+/// The relative-motion test of the candidate list. Particles are binned by
+/// their position at the build into square blocks of the grid's cell size;
+/// each block keeps the box of those positions and the box of the
+/// particles' displacements since the build. A pair (i, j) that is not a
+/// candidate was at least `cut = re + skin` apart, and at least the gap `D`
+/// between its two blocks' position boxes; it is now closer than re only if
+/// |Δr_i − Δr_j| exceeds max(skin, D − re), and that difference is at most
+/// the largest distance between the two blocks' displacement boxes. Blocks
+/// further apart than re + 2 max|Δr| need no test.
+#[derive(Debug, Default, Clone)]
+struct MotionBlocks {
+    nx: usize,
+    ny: usize,
+    /// Per block: [x_min, y_min, x_max, y_max] of the build positions and
+    /// of the displacements (empty boxes have min > max).
+    pos_box: Vec<[Real; 4]>,
+    disp_box: Vec<[Real; 4]>,
+    /// Blocks holding particles (reset before the next test).
+    used: Vec<u32>,
+}
+
+const EMPTY_BOX: [Real; 4] = [Real::INFINITY, Real::INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY];
+
+impl MotionBlocks {
+    /// Whether every pair closer than `re` at `pos` is among the candidates
+    /// built at `build_pos` (cut-off re + skin), given the largest
+    /// displacement `max_disp`. False also when a particle lies outside the
+    /// box or the particles moved too far for the test.
+    #[allow(clippy::too_many_arguments)]
+    fn pairs_kept(
+        &mut self,
+        space: &Space,
+        cell: Real,
+        re: Real,
+        skin: Real,
+        max_disp: Real,
+        build_pos: &[Vector],
+        pos: &[Vector],
+    ) -> bool {
+        let reach = re + 2.0 * max_disp;
+        // Blocks k apart on an axis have a gap of at least (k − 1) cell.
+        let rings = (reach / cell).floor() as usize + 1;
+        if rings > MOTION_RINGS {
+            return false;
+        }
+        let nx = (((space.max[0] - space.min[0]) / cell).ceil() as usize).max(1);
+        let ny = (((space.max[1] - space.min[1]) / cell).ceil() as usize).max(1);
+        for &b in &self.used {
+            self.pos_box[b as usize] = EMPTY_BOX;
+            self.disp_box[b as usize] = EMPTY_BOX;
+        }
+        self.used.clear();
+        if (nx, ny) != (self.nx, self.ny) {
+            (self.nx, self.ny) = (nx, ny);
+            self.pos_box.clear();
+            self.pos_box.resize(nx * ny, EMPTY_BOX);
+            self.disp_box.clear();
+            self.disp_box.resize(nx * ny, EMPTY_BOX);
+        }
+        let grow = |b: &mut [Real; 4], p: Vector| {
+            b[0] = b[0].min(p[0]);
+            b[1] = b[1].min(p[1]);
+            b[2] = b[2].max(p[0]);
+            b[3] = b[3].max(p[1]);
+        };
+        for (p, q) in build_pos.iter().zip(pos) {
+            let cx = ((p[0] - space.min[0]) / cell).floor();
+            let cy = ((p[1] - space.min[1]) / cell).floor();
+            // Outside the box (or NaN): the ring bound would not hold.
+            if !(cx >= 0.0 && cy >= 0.0 && cx < nx as Real && cy < ny as Real) {
+                return false;
+            }
+            let b = cy as usize * nx + cx as usize;
+            if self.pos_box[b][0] > self.pos_box[b][2] {
+                self.used.push(b as u32);
+            }
+            grow(&mut self.pos_box[b], *p);
+            grow(&mut self.disp_box[b], space.delta(*p, *q));
+        }
+        let (pos_box, disp_box) = (&self.pos_box, &self.disp_box);
+        self.used.par_iter().with_min_len(64).all(|&a| {
+            let a = a as usize;
+            let (ax, ay) = (a % nx, a / nx);
+            let (pa, da) = (pos_box[a], disp_box[a]);
+            for by in ay.saturating_sub(rings)..=(ay + rings).min(ny - 1) {
+                for bx in ax.saturating_sub(rings)..=(ax + rings).min(nx - 1) {
+                    let b = by * nx + bx;
+                    // Each unordered pair once (and the block with itself).
+                    if b < a {
+                        continue;
+                    }
+                    let (pb, db) = (pos_box[b], disp_box[b]);
+                    if pb[0] > pb[2] {
+                        continue;
+                    }
+                    let gx = (pb[0] - pa[2]).max(pa[0] - pb[2]).max(0.0);
+                    let gy = (pb[1] - pa[3]).max(pa[1] - pb[3]).max(0.0);
+                    let gap = (gx * gx + gy * gy).sqrt();
+                    if gap > reach {
+                        continue;
+                    }
+                    let ex = (da[2] - db[0]).max(db[2] - da[0]);
+                    let ey = (da[3] - db[1]).max(db[3] - da[1]);
+                    let allowed = skin.max(gap - re);
+                    if ex * ex + ey * ey >= allowed * allowed {
+                        return false;
+                    }
+                }
+            }
+            true
+        })
+    }
 }
 
 /// Rows per chunk of the candidate build.
@@ -478,17 +598,34 @@ impl CandidateList {
         self.offsets.len().saturating_sub(1)
     }
 
-    /// True when some particle has moved more than half the skin since the
-    /// last build (then a pair inside re_max may be missing from the list).
-    pub fn needs_rebuild(&self, space: &Space, pos: &[Vector]) -> bool {
+    /// True when a pair inside re_max may be missing from the list. Cheap
+    /// first test: no particle has moved half the skin since the build.
+    /// Else the relative test of [`MotionBlocks`]: a pair can only close in
+    /// from beyond the cut-off if the two particles moved apart by more
+    /// than the skin, so particles that move together (a jet) keep the list
+    /// valid however far they went. Periodic boxes use the first test alone.
+    pub fn needs_rebuild(&mut self, space: &Space, pos: &[Vector]) -> bool {
         if self.build_pos.len() != pos.len() {
             return true;
         }
         let half2 = 0.25 * self.skin * self.skin;
+        let build_pos = &self.build_pos;
         let m = crate::par::max(pos.len(), |i| {
-            crate::math::norm2(space.delta(self.build_pos[i], pos[i]))
+            crate::math::norm2(space.delta(build_pos[i], pos[i]))
         });
-        m.is_nan() || m >= half2
+        if m.is_nan() {
+            return true;
+        }
+        if m < half2 {
+            return false;
+        }
+        if space.period_x.is_some() || self.skin <= 0.0 {
+            return true;
+        }
+        let re = self.cut - self.skin;
+        !self
+            .motion
+            .pairs_kept(space, self.cell, re, self.skin, m.sqrt(), build_pos, pos)
     }
 
     #[inline(always)]
@@ -986,7 +1123,7 @@ mod tests {
     }
 
     #[test]
-    fn rebuild_is_requested_after_half_skin_motion() {
+    fn rebuild_is_requested_when_particles_move_apart_by_the_skin() {
         let mut pos = jittered(100, 1);
         let kind = vec![Kind::Fluid; pos.len()];
         let space = Space {
@@ -997,9 +1134,89 @@ mod tests {
         let mut cand = CandidateList::new(0.1, 0.04);
         cand.build(&space, &pos, &kind);
         assert!(!cand.needs_rebuild(&space, &pos));
+        // Half the skin alone: the cheap test already says no.
         pos[5][0] += 0.019;
         assert!(!cand.needs_rebuild(&space, &pos));
+        // Past half the skin but not the skin: no pair can have closed in.
         pos[5][0] += 0.002;
+        assert!(!cand.needs_rebuild(&space, &pos));
+        // The skin away from its resting neighbours: a rebuild.
+        pos[5][0] += 0.02;
         assert!(cand.needs_rebuild(&space, &pos));
+    }
+
+    /// Every pair inside re at the moved positions, from a fresh build.
+    fn pairs_within(space: &Space, pos: &[Vector], kind: &[Kind], re: Real) -> Vec<(u32, u32)> {
+        let mut fresh = CandidateList::new(re, 0.0);
+        fresh.build(space, pos, kind);
+        let mut v = Vec::new();
+        for i in 0..pos.len() {
+            for &j in fresh.row(i) {
+                if crate::math::norm2(space.delta(pos[i], pos[j as usize])) < re * re {
+                    v.push((i as u32, j));
+                }
+            }
+        }
+        v
+    }
+
+    /// The relative-motion test never keeps a list that misses a pair: a
+    /// lattice block carried as a whole (a jet) and sheared by random
+    /// amounts, checked against a fresh build; a list kept after more than
+    /// half a skin of motion shows the test can say no, a rebuild shows it
+    /// can say yes.
+    #[test]
+    fn a_list_kept_after_motion_holds_every_pair() {
+        let space = Space {
+            min: [0.0, 0.0],
+            max: [4.0, 1.0],
+            period_x: None,
+        };
+        let (re, skin) = (0.1, 0.04);
+        let base: Vec<Vector> = jittered(1500, 7)
+            .into_iter()
+            .map(|p| [0.5 + 0.5 * p[0], 0.1 + 0.8 * p[1]])
+            .collect();
+        let kind = vec![Kind::Fluid; base.len()];
+        let mut s = 11u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 33) as f64) / (1u64 << 31) as f64
+        };
+        let (mut kept, mut rebuilt) = (0, 0);
+        for _ in 0..60 {
+            let mut cand = CandidateList::new(re, skin);
+            cand.build(&space, &base, &kind);
+            // A translation of up to 3 skins, a smooth shear of up to 1.5
+            // skins across the block, a jump of up to 1.5 skins across
+            // y = 0.5 (a shear layer) and a jitter of up to a skin.
+            let (tx, ty) = (3.0 * skin * rnd(), skin * (rnd() - 0.5));
+            let (shear, jump, jitter) = (1.5 * skin * rnd(), 1.5 * skin * rnd().powi(2), skin * rnd().powi(2));
+            let moved: Vec<Vector> = base
+                .iter()
+                .map(|p| {
+                    let layer = if p[1] > 0.5 { jump } else { 0.0 };
+                    [
+                        p[0] + tx + shear * (p[1] - 0.1) / 0.8 + layer + jitter * (rnd() - 0.5),
+                        p[1] + ty + jitter * (rnd() - 0.5),
+                    ]
+                })
+                .collect();
+            if cand.needs_rebuild(&space, &moved) {
+                rebuilt += 1;
+                continue;
+            }
+            // Kept past the cheap test (tx alone is at least 0.02 most times).
+            kept += (tx > 0.5 * skin) as usize;
+            for (i, j) in pairs_within(&space, &moved, &kind, re) {
+                assert!(
+                    cand.row(i as usize).binary_search(&j).is_ok(),
+                    "pair ({i}, {j}) missing from a kept list (shift {tx:.3}, shear {shear:.3})"
+                );
+            }
+        }
+        assert!(kept > 10 && rebuilt > 10, "kept {kept}, rebuilt {rebuilt}");
     }
 }
