@@ -1,6 +1,6 @@
 //! Neighbour search: a cell grid with a counting sort, a Verlet candidate
-//! list (cut-off re_max + skin, rebuilt when particles have moved more than
-//! half the skin) and the pair cache that holds, for the current positions,
+//! list (cut-off re_max + skin, rebuilt when two particles may have moved
+//! apart by the skin) and the pair cache that holds, for the current positions,
 //! every pair inside the largest effective radius with its displacement and
 //! its weights.
 //!
@@ -20,11 +20,16 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct NeighbourConfig {
-    /// Verlet skin in units of l0: the candidate list is rebuilt once a
-    /// particle has moved half of it. Default 0.6: on the hydraulic jump
+    /// Verlet skin in units of l0: the candidate list is rebuilt once two
+    /// particles may have moved apart by it (see
+    /// [`CandidateList::needs_rebuild`]). Default 0.6: on the hydraulic jump
     /// (h0 = 10 m, l0 = 0.1, `fast`) the first 10 s ran in 172 s against
     /// 189 s with 0.3, bit-identical (the jet moves the fastest particle
-    /// 0.2 l0 a step, so 0.3 rebuilt the list every step).
+    /// 0.2 l0 a step, so 0.3 rebuilt the list every step; measured with the
+    /// half-skin rule of the time). With the relative rule, 0.9 against 0.6
+    /// on the h0 = 32 m case at C = 0.4 (680 steps resumed at t = 2 s, three
+    /// interleaved pairs): 248 against 354 builds, but the longer rows cost
+    /// in the weights what the builds save, 38-45 s against 40-43 s.
     pub skin: f64,
     /// Re-sort particles by cell every this many steps (0 = never). Default 50.
     pub sort_every: u32,
@@ -49,7 +54,7 @@ impl Choice for NeighbourConfig {
                 "skin",
                 "l0",
                 Range::Closed(0.0, 2.0),
-                "Verlet skin: candidates rebuilt once a particle moved half of it; results do not depend on it",
+                "Verlet skin: candidates rebuilt once two particles may have moved apart by it; results do not depend on it",
             ),
             Param::number(
                 "sort_every",
@@ -324,7 +329,12 @@ struct MotionBlocks {
     used: Vec<u32>,
 }
 
-const EMPTY_BOX: [Real; 4] = [Real::INFINITY, Real::INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY];
+const EMPTY_BOX: [Real; 4] = [
+    Real::INFINITY,
+    Real::INFINITY,
+    Real::NEG_INFINITY,
+    Real::NEG_INFINITY,
+];
 
 impl MotionBlocks {
     /// Whether every pair closer than `re` at `pos` is among the candidates
@@ -1193,7 +1203,11 @@ mod tests {
             // skins across the block, a jump of up to 1.5 skins across
             // y = 0.5 (a shear layer) and a jitter of up to a skin.
             let (tx, ty) = (3.0 * skin * rnd(), skin * (rnd() - 0.5));
-            let (shear, jump, jitter) = (1.5 * skin * rnd(), 1.5 * skin * rnd().powi(2), skin * rnd().powi(2));
+            let (shear, jump, jitter) = (
+                1.5 * skin * rnd(),
+                1.5 * skin * rnd().powi(2),
+                skin * rnd().powi(2),
+            );
             let moved: Vec<Vector> = base
                 .iter()
                 .map(|p| {

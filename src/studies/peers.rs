@@ -192,7 +192,7 @@ pub fn mps_basic_case(
         },
         Mismatch {
             setting: "neighbour search",
-            mpslab: format!("one Verlet candidate list, skin {} l0, rebuilt when a particle moved half the skin", variant.neighbours.skin),
+            mpslab: format!("one Verlet candidate list, skin {} l0, rebuilt when two particles may have moved apart by the skin", variant.neighbours.skin),
             peer: "three full bucket searches per step".into(),
         },
         Mismatch {

@@ -22,11 +22,14 @@ pub fn plan(quick: bool) -> Plan {
         }
         return p;
     }
-    // About 25 minutes on 2 cores. Fr1 = 6 alone takes 10 minutes at
+    // About 45 minutes on 2 cores. Fr1 = 6 alone takes 10 minutes at
     // y1/l0 = 5 and Fr1 = 8 about half an hour, and halving l0 costs eight
     // times as much, so the committed report has Fr1 = 2 and 4 at y1/l0 = 5
-    // and the resolution study (to the issue's y1/l0 = 20) at Fr1 = 2.
-    for v in ["fast", "fast_symmetric"] {
+    // for `fast`, `fast_symmetric` and the two modern variants (issue 12:
+    // `hs_symmetric_gc`, the most accurate in still water, and
+    // `khayyer_gotoh`; `tanaka_masunaga` diverges in still water), and the
+    // resolution study (to the issue's y1/l0 = 20) at Fr1 = 2 for `fast`.
+    for v in MODERN_AND_FIRST_GENERATION {
         for fr in [2.0, 4.0] {
             p.push((v.into(), fr, 5.0));
         }
@@ -36,6 +39,10 @@ pub fn plan(quick: bool) -> Plan {
     }
     p
 }
+
+/// The variants the full plan runs at y1/l0 = 5.
+const MODERN_AND_FIRST_GENERATION: [&str; 4] =
+    ["fast", "fast_symmetric", "hs_symmetric_gc", "khayyer_gotoh"];
 
 /// Targets of the issue, for the best variant at the finest resolution.
 const Y2_TARGET: Real = 0.03;
@@ -288,6 +295,7 @@ over the incoming stream as a plunging tongue before the roller forms, so the to
 - **Missing from this report**, with the reason: Fr1 = 6 and 8 (10 and about 30 minutes each at y1/l0 = 5; \
 `mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
 targets, beyond Fr1 = 2 (Fr1 = 8 there is about 3·10⁵ particles for 1.4·10⁵ steps, days on 2 cores), \
-ensembles of seeded runs (the spread here is over time within one run), and the \
-variants of issue 12, which do not exist yet. Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
+ensembles of seeded runs (the spread here is over time within one run), the modern \
+variants (`hs_symmetric_gc`, `khayyer_gotoh`) at any resolution but y1/l0 = 5, and `tanaka_masunaga`, \
+which diverges in a tank at rest (the validation report). Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
 targets be called met or missed; the other rows show where the coarse runs stand.\n";
