@@ -288,7 +288,9 @@ const READING: &str = "## Reading\n\n\
 depth, so in a settled run the plateau stands at y_t = y2* whatever the scheme does; y2/y2* therefore \
 checks the boundary's level control, not the jump. What the scheme decides is where the jump stands: a \
 jump whose own conjugate depth differs from the tailwater moves (upstream when the tailwater is higher). \
-The toe's drift is the test of the jump's momentum balance, and its spread the test of its steadiness.\n\
+The toe's drift is the test of the jump's momentum balance, and its spread the test of its steadiness. \
+A run whose toe still drifts by more than the target is not settled: its y2/y2* and mass imbalance \
+describe a transient, not the boundary's level control.\n\
 - **The start is violent.** The conjugate step has a vertical face y2* − y1 high; it collapses upstream \
 over the incoming stream as a plunging tongue before the roller forms, so the toe first runs upstream \
 (the figure of the toe), and the measurement uses only the second half of the run.\n\
