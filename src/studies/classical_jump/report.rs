@@ -22,7 +22,7 @@ pub fn plan(quick: bool) -> Plan {
         }
         return p;
     }
-    // About 45 minutes on 2 cores. Fr1 = 6 alone takes 10 minutes at
+    // About 30 minutes on 2 cores (1727 s at cb2b906). Fr1 = 6 alone takes 10 minutes at
     // y1/l0 = 5 and Fr1 = 8 about half an hour, and halving l0 costs eight
     // times as much, so the committed report has Fr1 = 2 and 4 at y1/l0 = 5
     // for `fast`, `fast_symmetric` and the two modern variants (issue 12:
