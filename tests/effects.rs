@@ -326,3 +326,30 @@ fn open_channel_feeds_exactly_its_discharge_and_counts_what_it_drains() {
     let e = mpslab::scene::Scene::build(&misplaced).unwrap_err();
     assert_eq!(e.field, "effects.open_channel", "{e:?}");
 }
+
+/// Guards `open_channel.remove_backflow`: a fluid particle upstream of the
+/// inflow face is removed and counted with the outflow when it is set, and
+/// kept (the default) when it is not.
+#[test]
+fn backflow_past_the_inflow_face_is_removed_only_when_asked() {
+    for remove in [false, true] {
+        let text = CHANNEL.replace(
+            "open_channel = {}",
+            &format!("open_channel = {{ remove_backflow = {remove} }}"),
+        );
+        let mut s = sim(&scene(&text, &[]), &variant(VARIANT_STD));
+        let id = s.particles.id.iter().max().unwrap() + 1;
+        // Above the inflow buffer (rows up to y1 = 0.1), moving upstream.
+        s.particles
+            .push_with_id([-0.05, 0.15], [-0.5, 0.0], Kind::Fluid, id);
+        s.step().unwrap();
+        let kept = s.particles.id.contains(&id);
+        assert_eq!(kept, !remove, "remove_backflow = {remove}");
+        let counted = s
+            .removed_by
+            .iter()
+            .find(|(n, _)| *n == "open_channel")
+            .map_or(0, |(_, c)| *c);
+        assert_eq!(counted > 0, remove, "removals counted: {:?}", s.removed_by);
+    }
+}

@@ -1,5 +1,5 @@
 use super::{BuildContext, Effect, EffectChoice, EffectContext, EffectOutcome, Stage};
-use crate::choice::{Choice, ChoiceInfo};
+use crate::choice::{Choice, ChoiceInfo, Param};
 use crate::geometry::OpenChannel;
 use crate::math::Real;
 use crate::particles::{Kind, Particles};
@@ -8,15 +8,25 @@ use serde::{Deserialize, Serialize};
 /// Feeds and drains the geometry's open channel (`open_channel = {}`; only
 /// geometries with a channel, e.g. `classical_jump`, may name it).
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct OpenChannelConfig {}
+#[serde(default, deny_unknown_fields)]
+pub struct OpenChannelConfig {
+    /// Remove fluid that flows back upstream past the inflow face (counted
+    /// with the outflow). A backflow into an inflow boundary is ill-posed:
+    /// kept, such particles sit beside the buffer's upstream face, where
+    /// the buffer's pressure has blown up (hs_symmetric_gc, Fr1 = 4).
+    /// Default false (the behaviour the committed reports ran with).
+    pub remove_backflow: bool,
+}
 
 impl Choice for OpenChannelConfig {
     const INFO: ChoiceInfo = ChoiceInfo {
         name: "open_channel",
         summary: "inflow and outflow buffers of the geometry's channel: a conveyor at the inflow depth and speed, and one at discharge / tailwater that holds the tailwater level",
         reference: "after Shakibaeinia & Jin 2010, IJNMF 63:1208 (MPS inflow and outflow by moving buffer particles)",
-        params: &[],
+        params: &[Param::value(
+            "remove_backflow",
+            "remove fluid that flows back upstream past the inflow face, counted with the outflow (default false: kept)",
+        )],
     };
 }
 
@@ -24,7 +34,9 @@ impl EffectChoice for OpenChannelConfig {
     fn build(&self, ctx: &BuildContext) -> Option<Box<dyn Effect>> {
         let ch = ctx.channel?;
         let next_id = ctx.particles.id.iter().max().map(|m| m + 1).unwrap_or(0);
-        Some(Box::new(OpenChannelEffect::new(ch, ctx.l0, next_id)))
+        let mut e = OpenChannelEffect::new(ch, ctx.l0, next_id);
+        e.remove_backflow = self.remove_backflow;
+        Some(Box::new(e))
     }
 }
 
@@ -51,6 +63,8 @@ impl EffectChoice for OpenChannelConfig {
 pub struct OpenChannelEffect {
     pub channel: OpenChannel,
     pub l0: Real,
+    /// See [`OpenChannelConfig::remove_backflow`].
+    pub remove_backflow: bool,
     next_id: u32,
 }
 
@@ -59,6 +73,7 @@ impl OpenChannelEffect {
         Self {
             channel,
             l0,
+            remove_backflow: false,
             next_id,
         }
     }
@@ -118,6 +133,10 @@ impl Effect for OpenChannelEffect {
                 Kind::Fluid if r[0] >= ch.outflow_face => {
                     p.kind[i] = Kind::Wall;
                     p.vel[i] = [ch.outflow_speed, 0.0];
+                    removed += 1;
+                }
+                Kind::Fluid if self.remove_backflow && r[0] < ch.inflow_face => {
+                    ctx.remove[i] = true;
                     removed += 1;
                 }
                 _ => {}
