@@ -34,9 +34,12 @@ impl EffectChoice for OpenChannelConfig {
     fn build(&self, ctx: &BuildContext) -> Option<Box<dyn Effect>> {
         let ch = ctx.channel?;
         let next_id = ctx.particles.id.iter().max().map(|m| m + 1).unwrap_or(0);
-        let mut e = OpenChannelEffect::new(ch, ctx.l0, next_id);
-        e.remove_backflow = self.remove_backflow;
-        Some(Box::new(e))
+        Some(Box::new(OpenChannelEffect::new(
+            ch,
+            ctx.l0,
+            next_id,
+            self.remove_backflow,
+        )))
     }
 }
 
@@ -57,7 +60,8 @@ impl EffectChoice for OpenChannelConfig {
 ///   the face is held at the tailwater level discharge / U.
 ///
 /// Counts: a buffer particle that becomes fluid is `added`, a fluid
-/// particle that joins the outflow buffer is `removed` (the run record's
+/// particle that joins the outflow buffer, or (with `remove_backflow`)
+/// flows back past the inflow face, is `removed` (the run record's
 /// `removed_by_effect`), so the mass fluxes in and out are those counters
 /// times ρ l0².
 pub struct OpenChannelEffect {
@@ -69,11 +73,11 @@ pub struct OpenChannelEffect {
 }
 
 impl OpenChannelEffect {
-    pub fn new(channel: OpenChannel, l0: Real, next_id: u32) -> Self {
+    pub fn new(channel: OpenChannel, l0: Real, next_id: u32, remove_backflow: bool) -> Self {
         Self {
             channel,
             l0,
-            remove_backflow: false,
+            remove_backflow,
             next_id,
         }
     }
