@@ -432,10 +432,14 @@ pub fn sensitivity_command(
 }
 
 /// `mpslab classical-jump`: the open-channel jump study.
+#[allow(clippy::too_many_arguments)]
 pub fn classical_jump_command(
     quick: bool,
     passes: f64,
+    ensemble: u32,
+    jobs: usize,
     out: Option<PathBuf>,
+    runs: Option<PathBuf>,
 ) -> Result<ExitCode, CliError> {
     use crate::studies::classical_jump::report;
     if !(passes > 0.0 && passes.is_finite()) {
@@ -443,9 +447,25 @@ pub fn classical_jump_command(
             "--passes must be positive, got {passes}"
         )));
     }
+    if !(1..=100).contains(&ensemble) {
+        return Err(CliError::Usage(format!(
+            "--ensemble must be between 1 and 100, got {ensemble}"
+        )));
+    }
+    let threads = rayon::current_num_threads();
+    if jobs < 1 || jobs > threads {
+        return Err(CliError::Usage(format!(
+            "--jobs must be between 1 and the worker threads ({threads}), got {jobs}"
+        )));
+    }
     let out = out.unwrap_or_else(|| PathBuf::from("reports/classical-jump"));
+    let exec = report::Execution {
+        jobs,
+        threads,
+        cache: Some(runs.unwrap_or_else(|| PathBuf::from("runs/classical-jump"))),
+    };
     let started = std::time::Instant::now();
-    report::run(&out, &report::plan(quick), passes, &mut |m| {
+    report::run(&out, &report::plan(quick, ensemble), passes, &exec, &|m| {
         eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
     })?;
     eprintln!(

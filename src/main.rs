@@ -110,9 +110,21 @@ enum Command {
         /// Run length in channel-flushing times (default 2).
         #[arg(long, default_value_t = 2.0)]
         passes: f64,
+        /// Members of each row's ensemble (seeds 1..=N; 1: one unperturbed
+        /// run); the y1/l0 = 20 row takes at most 3.
+        #[arg(long, default_value_t = 5)]
+        ensemble: u32,
+        /// Runs side by side, the worker threads shared out between them
+        /// (results do not depend on it; runtimes do).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
         /// Report folder (default reports/classical-jump).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Where finished runs are kept, so that an interrupted study
+        /// resumes (default runs/classical-jump).
+        #[arg(long)]
+        runs: Option<PathBuf>,
     },
     /// Run the López set-up sensitivity study (weir heights) and write reports/lopez-sensitivity/.
     Sensitivity {
@@ -249,9 +261,14 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             runs,
             quiet,
         } => cli::sensitivity_command(quick, out, runs, !quiet),
-        Command::ClassicalJump { quick, passes, out } => {
-            cli::classical_jump_command(quick, passes, out)
-        }
+        Command::ClassicalJump {
+            quick,
+            passes,
+            ensemble,
+            jobs,
+            out,
+            runs,
+        } => cli::classical_jump_command(quick, passes, ensemble, jobs, out, runs),
         Command::Render {
             vtu,
             png,

@@ -504,7 +504,7 @@ fn hexagonal_lattice_with_symmetric_gradient_keeps_still_water_still() {
 fn classical_jump_at_froude_2_stands_at_belanger_depth() {
     use mpslab::studies::classical_jump::classical_jump;
     let v = variant("fast", &[]);
-    let r = classical_jump(&v, 2.0, 5.0, 2.0, &[]).unwrap();
+    let r = classical_jump(&v, 2.0, 5.0, 2.0, None, &[]).unwrap();
     let m = &r.measured;
     println!(
         "classical jump Fr1 = 2: y2/y2* {:.4} ± {:.4}, drift/V1 {:+.4}, mass {:+.4}, toe/y1 {:.2} ± {:.2}, {} samples, {:.1} s",

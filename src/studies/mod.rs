@@ -6,6 +6,7 @@ pub mod depth;
 pub mod hydraulic_jump;
 pub mod peers;
 pub mod series;
+pub mod spread;
 pub mod validation;
 pub mod variant_table;
 
@@ -29,6 +30,10 @@ pub enum StudyError {
     Scene { file: String, message: String },
     #[error("{path}: {message}")]
     Io { path: String, message: String },
+    #[error("{path}: cannot keep the finished run: {message}")]
+    Cache { path: String, message: String },
+    #[error("cannot start the worker threads: {0}")]
+    Thread(String),
 }
 
 impl StudyError {

@@ -34,13 +34,17 @@ use crate::studies::hydraulic_jump::measure::{belanger, hager_roller};
 use crate::studies::series::{median, slope};
 use crate::studies::validation::case::{build, run_case, scene_error, RunInfo};
 use crate::studies::StudyError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Simulated time between samples, s.
 pub const SAMPLE: Real = 0.05;
 
+/// Amplitude of an ensemble member's perturbation of the initial fluid
+/// positions, in l0: far below any physical scale.
+pub const PERTURBATION: Real = 1e-6;
+
 /// One reading of the channel.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     pub t: Real,
     /// Toe, m from the inflow face (NaN without one).
@@ -63,7 +67,7 @@ pub struct Sample {
 }
 
 /// The classical jump measured over the settled samples.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Measured {
     pub samples: usize,
     /// Mean and standard deviation of y2, m.
@@ -83,9 +87,12 @@ pub struct Measured {
 }
 
 /// A classical-jump run with its measurement against the theory.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct ClassicalJump {
     pub run: RunInfo,
+    /// Seed of the run's perturbation (an ensemble member), none when unperturbed.
+    #[serde(default)]
+    pub member: Option<u32>,
     pub froude: Real,
     pub y1: Real,
     pub y1_over_l0: Real,
@@ -97,6 +104,9 @@ pub struct ClassicalJump {
     pub measured: Measured,
     pub samples: Vec<Sample>,
     pub end_time: Real,
+    /// The depth profile (x, h) at the last sample.
+    #[serde(default)]
+    pub final_profile: Vec<(Real, Real)>,
 }
 
 impl ClassicalJump {
@@ -359,12 +369,15 @@ pub fn end_time(g: &ClassicalJumpGeometry, passes: Real) -> Real {
 }
 
 /// Run the classical jump at Fr1 = `froude` with y1/l0 = `y1_over_l0` for
-/// `passes` channel-flushing times, measuring over the second half.
+/// `passes` channel-flushing times, measuring over the second half; with a
+/// `member`, the initial fluid positions are perturbed by 1e-6 l0 from a
+/// generator seeded by it (an ensemble member).
 pub fn classical_jump(
     variant: &VariantConfig,
     froude: Real,
     y1_over_l0: Real,
     passes: Real,
+    member: Option<u32>,
     sets: &[String],
 ) -> Result<ClassicalJump, StudyError> {
     let probe = build("classical_jump", &[format!("geometry.froude={froude}")])?;
@@ -383,6 +396,10 @@ pub fn classical_jump(
         format!("l0={l0}"),
         format!("end_time={end}"),
     ];
+    if let Some(seed) = member {
+        all.push(format!("perturbation.seed={seed}"));
+        all.push(format!("perturbation.amplitude={PERTURBATION}"));
+    }
     all.extend(sets.iter().cloned());
     let scene = build("classical_jump", &all)?;
     let GeometryConfig::ClassicalJump(g) = &scene.config.geometry else {
@@ -396,8 +413,14 @@ pub fn classical_jump(
     let end = w.samples.last().map(|s| s.t).unwrap_or(0.0);
     let measured = measure(g, l0, &w.samples, (0.5 * end, end));
     let (y1, y2) = (g.y1, belanger(g.y1, g.froude));
+    let final_profile = w
+        .samples
+        .last()
+        .map(|s| s.x.iter().copied().zip(s.h.iter().copied()).collect())
+        .unwrap_or_default();
     Ok(ClassicalJump {
         run,
+        member,
         froude: g.froude,
         y1,
         y1_over_l0: y1 / l0,
@@ -408,6 +431,7 @@ pub fn classical_jump(
         measured,
         samples: w.samples,
         end_time: end,
+        final_profile,
     })
 }
 

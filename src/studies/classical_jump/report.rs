@@ -2,46 +2,70 @@
 //! resolutions, written to `reports/classical-jump/` (README.md, a tidy
 //! results.csv, figures).
 
-use super::{classical_jump, ClassicalJump};
+use super::{classical_jump, ClassicalJump, PERTURBATION};
 use crate::config::{self, VariantConfig};
 use crate::math::Real;
 use crate::report::plot::{self, Line, Markers, PALETTE};
+use crate::studies::spread::Spread;
 use crate::studies::StudyError;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// The runs of a study: (variant file stem, Fr1, y1/l0).
-pub type Plan = Vec<(String, Real, Real)>;
+/// One row of a study: a variant at Fr1 and y1/l0, run as an ensemble.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanRow {
+    /// Variant file stem in `variants/`.
+    pub variant: String,
+    pub froude: Real,
+    pub y1_over_l0: Real,
+    /// Ensemble size: seeds 1..=members, or one unperturbed run for 1.
+    pub members: u32,
+}
 
-/// The committed report's runs, or a quick one.
-pub fn plan(quick: bool) -> Plan {
-    let mut p = Plan::new();
+/// The runs of a study.
+pub type Plan = Vec<PlanRow>;
+
+/// Largest ensemble of the y1/l0 = 20 row: one member is about 17 minutes
+/// on 2 threads (997 s at cb2b906), more than the rest of a member set.
+pub const FINEST_MEMBERS: u32 = 3;
+
+/// The committed report's runs, or a quick one; `ensemble` members per row
+/// (at most [`FINEST_MEMBERS`] at y1/l0 = 20).
+pub fn plan(quick: bool, ensemble: u32) -> Plan {
+    let row = |v: &str, froude: Real, y1_over_l0: Real, members: u32| PlanRow {
+        variant: v.into(),
+        froude,
+        y1_over_l0,
+        members,
+    };
     if quick {
-        for fr in [2.0, 4.0] {
-            p.push(("fast".into(), fr, 5.0));
-        }
-        return p;
+        return [2.0, 4.0]
+            .into_iter()
+            .map(|fr| row("fast", fr, 5.0, ensemble))
+            .collect();
     }
-    // About 30 minutes on 2 cores (1727 s at cb2b906). Fr1 = 6 alone takes 10 minutes at
-    // y1/l0 = 5 and Fr1 = 8 about half an hour, and halving l0 costs eight
-    // times as much, so the committed report has Fr1 = 2 and 4 at y1/l0 = 5
-    // for `fast`, `fast_symmetric` and the two modern variants (issue 12:
-    // `hs_symmetric_gc`, the most accurate in still water, and
-    // `khayyer_gotoh`; `tanaka_masunaga` diverges in still water), and the
-    // resolution study (to the issue's y1/l0 = 20) at Fr1 = 2 for `fast`.
+    // One member of each row takes about 30 minutes on 2 cores (1727 s at cb2b906). Fr1 = 6
+    // alone takes 10 minutes at y1/l0 = 5 and Fr1 = 8 about half an hour,
+    // and halving l0 costs eight times as much, so the committed report has
+    // Fr1 = 2 and 4 at y1/l0 = 5 for `fast`, `fast_symmetric` and the two
+    // modern variants (issue 12: `hs_symmetric_gc`, the most accurate in
+    // still water, and `khayyer_gotoh`; `tanaka_masunaga` diverges in still
+    // water), and the resolution study (to the issue's y1/l0 = 20) at Fr1 = 2
+    // for `fast`.
+    let mut p = Plan::new();
     for v in MODERN_AND_FIRST_GENERATION {
         for fr in [2.0, 4.0] {
-            p.push((v.into(), fr, 5.0));
+            p.push(row(v, fr, 5.0, ensemble));
         }
     }
-    for res in [10.0, 20.0] {
-        p.push(("fast".into(), 2.0, res));
-    }
+    p.push(row("fast", 2.0, 10.0, ensemble));
+    p.push(row("fast", 2.0, 20.0, ensemble.min(FINEST_MEMBERS)));
     p
 }
 
 /// The variants the full plan runs at y1/l0 = 5.
-const MODERN_AND_FIRST_GENERATION: [&str; 4] =
+pub const MODERN_AND_FIRST_GENERATION: [&str; 4] =
     ["fast", "fast_symmetric", "hs_symmetric_gc", "khayyer_gotoh"];
 
 /// Targets of the issue, for the best variant at the finest resolution.
@@ -49,12 +73,314 @@ const Y2_TARGET: Real = 0.03;
 const DRIFT_TARGET: Real = 0.02;
 const MASS_TARGET: Real = 0.01;
 
-fn cell(v: Real, digits: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.digits$}")
-    } else {
-        "–".into()
+/// How the study runs: how many runs side by side, and where finished runs
+/// are kept so that an interrupted study resumes.
+#[derive(Clone, Debug)]
+pub struct Execution {
+    /// Runs side by side, each on its own pool of threads / jobs threads.
+    pub jobs: usize,
+    /// Total worker threads.
+    pub threads: usize,
+    /// One file per finished run; a run whose file holds the same
+    /// settings is not run again. None: nothing kept.
+    pub cache: Option<PathBuf>,
+}
+
+/// A finished run as kept in the cache: the settings it ran with, the
+/// revision that ran it and its measured result.
+#[derive(Serialize, Deserialize)]
+struct CachedRun {
+    key: String,
+    revision: String,
+    threads: usize,
+    jobs: usize,
+    result: ClassicalJump,
+}
+
+/// One run of the plan: a row and a member.
+#[derive(Clone, Debug)]
+struct Task {
+    row: usize,
+    member: Option<u32>,
+}
+
+fn stem(row: &PlanRow) -> String {
+    format!("{}_fr{}_y1l0_{}", row.variant, row.froude, row.y1_over_l0)
+}
+
+fn member_stem(row: &PlanRow, member: Option<u32>) -> String {
+    match member {
+        Some(m) => format!("{}_e{m}", stem(row)),
+        None => stem(row),
     }
+}
+
+fn members(n: u32) -> Vec<Option<u32>> {
+    if n <= 1 {
+        vec![None]
+    } else {
+        (1..=n).map(Some).collect()
+    }
+}
+
+/// A row's ensemble, with the revisions and side-by-side jobs its runs had.
+struct RowRuns {
+    row: PlanRow,
+    runs: Vec<ClassicalJump>,
+}
+
+/// Run (or take from the cache) every member of every row, `jobs` at a time.
+fn run_all(
+    plan: &Plan,
+    variants: &[VariantConfig],
+    passes: Real,
+    exec: &Execution,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<(Vec<RowRuns>, Vec<String>), StudyError> {
+    let mut tasks: Vec<Task> = plan
+        .iter()
+        .enumerate()
+        .flat_map(|(row, r)| {
+            members(r.members)
+                .into_iter()
+                .map(move |member| Task { row, member })
+        })
+        .collect();
+    // Longest first (finer, then faster inflow), so that side-by-side runs end together.
+    tasks.sort_by(|a, b| {
+        let cost = |t: &Task| plan[t.row].y1_over_l0.powi(3) * plan[t.row].froude;
+        cost(b).total_cmp(&cost(a))
+    });
+    // A kept run is reused only with the same variant, scene file, length and member.
+    let scene_path = crate::studies::validation::case::scene_path("classical_jump");
+    let scene_text =
+        std::fs::read_to_string(&scene_path).map_err(|e| StudyError::io(&scene_path, e))?;
+    let key = |t: &Task| -> String {
+        let v = toml::to_string(&variants[t.row]).unwrap_or_default();
+        let row = &plan[t.row];
+        format!(
+            "{v}\n{scene_text}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {:?}\n",
+            row.froude, row.y1_over_l0, t.member
+        )
+    };
+    let per_job = (exec.threads / exec.jobs.max(1)).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done: std::sync::Mutex<Vec<Option<(ClassicalJump, String)>>> =
+        std::sync::Mutex::new(vec![None; tasks.len()]);
+    let failed: std::sync::Mutex<Option<StudyError>> = std::sync::Mutex::new(None);
+    let total = tasks.len();
+    std::thread::scope(|scope| {
+        for _ in 0..exec.jobs.max(1) {
+            scope.spawn(|| {
+                let pool = match rayon::ThreadPoolBuilder::new().num_threads(per_job).build() {
+                    Ok(p) => p,
+                    Err(e) => {
+                        *failed.lock().unwrap() = Some(StudyError::Thread(e.to_string()));
+                        return;
+                    }
+                };
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    if k >= total || failed.lock().unwrap().is_some() {
+                        return;
+                    }
+                    let t = &tasks[k];
+                    let row = &plan[t.row];
+                    let name = member_stem(row, t.member);
+                    let file = exec.cache.as_ref().map(|d| d.join(format!("{name}.toml")));
+                    let want = key(t);
+                    let cached = file
+                        .as_ref()
+                        .and_then(|f| std::fs::read_to_string(f).ok())
+                        .and_then(|text| toml::from_str::<CachedRun>(&text).ok())
+                        .filter(|c| c.key == want);
+                    let outcome = match cached {
+                        Some(c) => {
+                            log(&format!("[{}/{total}] {name}: kept from {} (revision {})", k + 1,
+                                file.as_ref().map(|f| f.display().to_string()).unwrap_or_default(), c.revision));
+                            Ok((c.result, c.revision))
+                        }
+                        None => {
+                            log(&format!("[{}/{total}] {name}: running ({per_job} thread(s))", k + 1));
+                            pool.install(|| {
+                                classical_jump(&variants[t.row], row.froude, row.y1_over_l0, passes, t.member, &[])
+                            })
+                            .and_then(|r| {
+                                let revision = crate::run::record::GIT_REVISION.to_string();
+                                if let Some(f) = &file {
+                                    let c = CachedRun {
+                                        key: want.clone(),
+                                        revision: revision.clone(),
+                                        threads: per_job,
+                                        jobs: exec.jobs,
+                                        result: r.clone(),
+                                    };
+                                    let text = toml::to_string(&c).map_err(|e| StudyError::Cache {
+                                        path: f.display().to_string(),
+                                        message: e.to_string(),
+                                    })?;
+                                    if let Some(d) = f.parent() {
+                                        std::fs::create_dir_all(d).map_err(|e| StudyError::io(d, e))?;
+                                    }
+                                    std::fs::write(f, text).map_err(|e| StudyError::io(f, e))?;
+                                }
+                                log(&format!(
+                                    "[{}/{total}] {name}: y2/y2* {:.3}, Lr/Lr_H {:.3}, drift/V1 {:+.4}, mass {:+.4}, {:.0} s{}",
+                                    k + 1,
+                                    r.y2_over_belanger(),
+                                    r.roller_over_hager(),
+                                    r.toe_drift_over_v1(),
+                                    r.measured.mass_imbalance,
+                                    r.run.wall_seconds,
+                                    r.run.diverged.as_ref().map(|d| format!(", DIVERGED: {d}")).unwrap_or_default()
+                                ));
+                                Ok((r, revision))
+                            })
+                        }
+                    };
+                    match outcome {
+                        Ok(r) => done.lock().unwrap()[k] = Some(r),
+                        Err(e) => {
+                            *failed.lock().unwrap() = Some(e);
+                            return;
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = failed.into_inner().unwrap() {
+        return Err(e);
+    }
+    let done = done.into_inner().unwrap();
+    let mut rows: Vec<RowRuns> = plan
+        .iter()
+        .map(|r| RowRuns {
+            row: r.clone(),
+            runs: Vec::new(),
+        })
+        .collect();
+    let mut revisions: Vec<String> = Vec::new();
+    // Back in plan order, members ascending.
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by_key(|&k| (tasks[k].row, tasks[k].member));
+    for k in order {
+        let (r, rev) = done[k].clone().expect("every task ran or failed");
+        if !revisions.contains(&rev) {
+            revisions.push(rev);
+        }
+        rows[tasks[k].row].runs.push(r);
+    }
+    Ok((rows, revisions))
+}
+
+/// Spreads of a row's figures over its completed members.
+struct RowFigures {
+    y2: Spread,
+    toe: Spread,
+    drift: Spread,
+    roller: Spread,
+    head_loss: Spread,
+    mass: Spread,
+    wall: Spread,
+    completed: usize,
+}
+
+fn figures_of(runs: &[ClassicalJump]) -> RowFigures {
+    let ok: Vec<&ClassicalJump> = runs.iter().filter(|r| r.run.diverged.is_none()).collect();
+    let of = |f: &dyn Fn(&ClassicalJump) -> Real| Spread::of(ok.iter().map(|r| f(r)));
+    RowFigures {
+        y2: of(&|r| r.y2_over_belanger()),
+        toe: of(&|r| r.measured.toe.0 / r.y1),
+        drift: of(&|r| r.toe_drift_over_v1()),
+        roller: of(&|r| r.roller_over_hager()),
+        head_loss: of(&|r| r.head_loss_over_theory()),
+        mass: of(&|r| r.measured.mass_imbalance),
+        wall: Spread::of(runs.iter().map(|r| r.run.wall_seconds)),
+        completed: ok.len(),
+    }
+}
+
+/// The status cell of a row: how many members completed, and why the others stopped.
+fn status_cell(runs: &[ClassicalJump]) -> String {
+    let bad: Vec<String> = runs
+        .iter()
+        .filter_map(|r| {
+            r.run.diverged.as_ref().map(|d| {
+                let who = r
+                    .member
+                    .map(|m| format!("seed {m}"))
+                    .unwrap_or_else(|| "unperturbed".into());
+                format!("{who}: {}", d.chars().take(90).collect::<String>())
+            })
+        })
+        .collect();
+    if bad.is_empty() {
+        format!("{} of {} completed", runs.len(), runs.len())
+    } else {
+        format!(
+            "{} of {} completed; **diverged** {}",
+            runs.len() - bad.len(),
+            runs.len(),
+            bad.join("; ")
+        )
+    }
+}
+
+/// Which variants differ beyond the spread in a group of rows at the same
+/// Fr1 and y1/l0: for each figure, the variant closest to the theory and
+/// the ones it is clearly closer than (the mean error plus its standard
+/// deviation below the other's mean error minus its standard deviation);
+/// the rest are within the spread of it.
+fn significance(groups: &[(Real, Real, Vec<(&str, &[ClassicalJump])>)]) -> String {
+    let mut md = String::new();
+    type Err = fn(&ClassicalJump) -> Real;
+    let figures: [(&str, Err); 3] = [
+        ("|y2/y2* − 1|", |r| (r.y2_over_belanger() - 1.0).abs()),
+        ("|drift|/V1", |r| r.toe_drift_over_v1().abs()),
+        ("|mass imbalance|", |r| r.measured.mass_imbalance.abs()),
+    ];
+    for (fr, res, rows) in groups.iter().filter(|g| g.2.len() > 1) {
+        for (label, f) in figures {
+            let spreads: Vec<(&str, Spread)> = rows
+                .iter()
+                .map(|(v, runs)| {
+                    (
+                        *v,
+                        Spread::of(runs.iter().filter(|r| r.run.diverged.is_none()).map(f)),
+                    )
+                })
+                .filter(|(_, s)| s.n > 0)
+                .collect();
+            let Some((best, bs)) = spreads.iter().min_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
+            else {
+                continue;
+            };
+            let (clear, within): (Vec<&(&str, Spread)>, Vec<&(&str, Spread)>) = spreads
+                .iter()
+                .filter(|(v, _)| v != best)
+                .partition(|(_, s)| bs.clearly_below(s));
+            let names = |v: &[&(&str, Spread)]| {
+                if v.is_empty() {
+                    "none".to_string()
+                } else {
+                    v.iter()
+                        .map(|(n, _)| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            };
+            let _ = writeln!(
+                md,
+                "- Fr1 = {fr}, y1/l0 = {res}, {label}: `{best}` is smallest ({:.4} ± {:.4}); clearly smaller than {}; within the spread: {}.",
+                bs.mean,
+                bs.sd,
+                names(&clear),
+                names(&within)
+            );
+        }
+    }
+    md
 }
 
 /// Run the plan and write the report into `out`.
@@ -62,125 +388,144 @@ pub fn run(
     out: &Path,
     plan: &Plan,
     passes: Real,
-    log: &mut dyn FnMut(&str),
+    exec: &Execution,
+    log: &(dyn Fn(&str) + Sync),
 ) -> Result<(), StudyError> {
     std::fs::create_dir_all(out).map_err(|e| StudyError::io(out, e))?;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("variants");
-    let mut loaded: Vec<VariantConfig> = Vec::new();
-    let mut runs: Vec<ClassicalJump> = Vec::new();
-    for (k, (v, fr, res)) in plan.iter().enumerate() {
-        let variant = config::load_variant(&dir.join(format!("{v}.toml")), &[])?;
-        log(&format!(
-            "[{}/{}] {v} Fr1 = {fr} y1/l0 = {res}",
-            k + 1,
-            plan.len()
-        ));
-        let r = classical_jump(&variant, *fr, *res, passes, &[])?;
-        log(&format!(
-            "  y2/y2* {:.3}, Lr/Lr_H {:.3}, drift/V1 {:+.4}, mass {:+.4}, {:.0} s",
-            r.y2_over_belanger(),
-            r.roller_over_hager(),
-            r.toe_drift_over_v1(),
-            r.measured.mass_imbalance,
-            r.run.wall_seconds
-        ));
-        if !loaded.iter().any(|l| l.name == variant.name) {
-            loaded.push(variant);
+    let variants: Vec<VariantConfig> = plan
+        .iter()
+        .map(|r| config::load_variant(&dir.join(format!("{}.toml", r.variant)), &[]))
+        .collect::<Result<_, _>>()?;
+    let (rows, revisions) = run_all(plan, &variants, passes, exec, log)?;
+    let mut loaded: Vec<&VariantConfig> = Vec::new();
+    for v in &variants {
+        if !loaded.iter().any(|l| l.name == v.name) {
+            loaded.push(v);
         }
-        runs.push(r);
     }
     let mut md = String::new();
     let _ = writeln!(md, "# Classical hydraulic jump in an open channel\n");
+    let per_job = (exec.threads / exec.jobs.max(1)).max(1);
     let _ = writeln!(
         md,
-        "Generated by `mpslab classical-jump`; do not edit by hand. mpslab {} at revision {}, {} threads.\n",
+        "Generated by `mpslab classical-jump`; do not edit by hand. mpslab {}, runs at revision {}; \
+         {} run(s) side by side, {} thread(s) each, so a runtime is the cost of a run beside another.\n",
         crate::run::record::VERSION,
-        crate::run::record::GIT_REVISION,
-        rayon::current_num_threads()
+        revisions.join(", "),
+        exec.jobs,
+        per_job
     );
-    let refs: Vec<&VariantConfig> = loaded.iter().collect();
     let _ = writeln!(
         md,
         "Variants (c = √(γ/(ρα)) is the effective sound speed of the pressure equation):\n\n{}",
-        crate::studies::variant_table::variant_table(&refs, 1000.0)
+        crate::studies::variant_table::variant_table(&loaded, 1000.0)
     );
     let _ = writeln!(md, "{}", SETUP);
     let _ = writeln!(
         md,
-        "## Results\n\nMeans over the settled half of each run (± the standard deviation over its samples). \
-         Targets (issue 13, best variant at y1/l0 = 20): y2 within {:.0} % of Bélanger, |drift| ≤ {} V1, \
-         |mass imbalance| ≤ {:.0} %.\n",
+        "## Results\n\nEach row is an ensemble: runs that differ only by a perturbation of the initial fluid positions \
+         by up to {PERTURBATION:e} l0 (seeds 1 to N). A cell is the mean over the members that completed, ± the \
+         standard deviation between members, [min–max]; one figure for a single member. Each member's figure is a \
+         mean over the settled half of its run; a member with no such figure (no roller found, say) is left out of that \
+         cell only, and a diverged member out of every accuracy cell. Targets (issue 13, best variant at y1/l0 = 20): y2 within {:.0} % of \
+         Bélanger, |drift| ≤ {} V1, |mass imbalance| ≤ {:.0} %.\n",
         100.0 * Y2_TARGET,
         DRIFT_TARGET,
         100.0 * MASS_TARGET
     );
     let _ = writeln!(
         md,
-        "| variant | Fr1 | y1/l0 | y2/y2* | toe x1/y1 (± σ) | drift/V1 | Lr/Lr,Hager | ΔE/ΔE,theory | mass imbalance | particles | steps | simulated (s) | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| variant | Fr1 | y1/l0 | runs | y2/y2* | toe x1/y1 | drift/V1 | Lr/Lr,Hager | ΔE/ΔE,theory | mass imbalance (%) | particles | steps | simulated (s) | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let mut csv = String::from("variant,froude,y1_over_l0,quantity,value\n");
-    for r in &runs {
-        let m = &r.measured;
-        let status = match &r.run.diverged {
-            None => "completed".to_string(),
-            Some(d) => format!("**diverged**: {}", d.chars().take(100).collect::<String>()),
-        };
+    let mut csv = String::from("variant,froude,y1_over_l0,member,quantity,value\n");
+    for rr in &rows {
+        let f = figures_of(&rr.runs);
+        let first = &rr.runs[0];
+        let d = |n: usize| move |v: Real| format!("{v:.n$}");
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} ± {} | {} ± {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} |",
-            r.run.variant,
-            r.froude,
-            r.y1_over_l0,
-            cell(r.y2_over_belanger(), 3),
-            cell(m.y2.1 / r.y2_belanger, 3),
-            cell(m.toe.0 / r.y1, 1),
-            cell(m.toe.1 / r.y1, 1),
-            cell(r.toe_drift_over_v1(), 4),
-            cell(r.roller_over_hager(), 2),
-            cell(r.head_loss_over_theory(), 2),
-            if m.mass_imbalance.is_finite() {
-                format!("{:+.2} %", 100.0 * m.mass_imbalance)
-            } else {
-                "–".into()
-            },
-            r.run.particles,
-            r.run.steps,
-            r.end_time,
-            r.run.wall_seconds,
-            status
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} | {} |",
+            first.run.variant,
+            rr.row.froude,
+            rr.row.y1_over_l0,
+            rr.runs.len(),
+            f.y2.cell(d(3)),
+            f.toe.cell(d(1)),
+            f.drift.cell(d(4)),
+            f.roller.cell(d(2)),
+            f.head_loss.cell(d(2)),
+            f.mass.cell(|v| format!("{:.2}", 100.0 * v)),
+            first.run.particles,
+            Spread::of(rr.runs.iter().map(|r| r.run.steps as Real)).cell(d(0)),
+            first.end_time,
+            f.wall.cell(d(0)),
+            status_cell(&rr.runs)
         );
-        for (q, v) in [
-            ("y2_over_belanger", r.y2_over_belanger()),
-            ("y2_std_over_belanger", m.y2.1 / r.y2_belanger),
-            ("toe_over_y1", m.toe.0 / r.y1),
-            ("toe_std_over_y1", m.toe.1 / r.y1),
-            ("roller_over_hager", r.roller_over_hager()),
-            ("toe_drift_over_v1", r.toe_drift_over_v1()),
-            ("mass_imbalance", m.mass_imbalance),
-            ("head_loss_over_theory", r.head_loss_over_theory()),
-            ("wall_seconds", r.run.wall_seconds),
-        ] {
-            let _ = writeln!(
-                csv,
-                "{},{},{},{q},{v}",
-                r.run.variant, r.froude, r.y1_over_l0
-            );
+        let _ = f.completed;
+        for r in &rr.runs {
+            let m = &r.measured;
+            let member = r.member.map(|m| m.to_string()).unwrap_or_default();
+            for (q, v) in [
+                ("y2_over_belanger", r.y2_over_belanger()),
+                ("y2_std_over_belanger", m.y2.1 / r.y2_belanger),
+                ("toe_over_y1", m.toe.0 / r.y1),
+                ("toe_std_over_y1", m.toe.1 / r.y1),
+                ("roller_over_hager", r.roller_over_hager()),
+                ("toe_drift_over_v1", r.toe_drift_over_v1()),
+                ("mass_imbalance", m.mass_imbalance),
+                ("head_loss_over_theory", r.head_loss_over_theory()),
+                ("wall_seconds", r.run.wall_seconds),
+                ("diverged", if r.run.diverged.is_some() { 1.0 } else { 0.0 }),
+            ] {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{member},{q},{v}",
+                    r.run.variant, r.froude, r.y1_over_l0
+                );
+            }
         }
     }
+    // Groups of rows at the same Fr1 and y1/l0, for the differences that count.
+    let mut groups: Vec<(Real, Real, Vec<(&str, &[ClassicalJump])>)> = Vec::new();
+    for rr in &rows {
+        let entry = (rr.row.variant.as_str(), rr.runs.as_slice());
+        match groups
+            .iter_mut()
+            .find(|g| g.0 == rr.row.froude && g.1 == rr.row.y1_over_l0)
+        {
+            Some(g) => g.2.push(entry),
+            None => groups.push((rr.row.froude, rr.row.y1_over_l0, vec![entry])),
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n### Which differences count\n\nA variant is closer to the theory than another only where its mean error plus its \
+         standard deviation is below the other's mean error minus its standard deviation; otherwise the difference may be \
+         run-to-run noise. Over the completed members of each ensemble:\n\n{}",
+        significance(&groups)
+    );
     std::fs::write(out.join("results.csv"), csv).map_err(|e| StudyError::io(out, e))?;
-    write_series(out, &runs)?;
-    figures(out, &runs, &mut md)?;
+    let all: Vec<&ClassicalJump> = rows.iter().flat_map(|r| r.runs.iter()).collect();
+    write_series(out, &all)?;
+    // The figures show each row's first member.
+    let firsts: Vec<&ClassicalJump> = rows.iter().map(|r| &r.runs[0]).collect();
+    figures(out, &firsts, &mut md)?;
     let _ = writeln!(md, "{}", READING);
     std::fs::write(out.join("README.md"), md).map_err(|e| StudyError::io(out, e))?;
     Ok(())
 }
 
 /// Every run's samples and time-averaged surface velocity, one CSV each in `runs/`.
-fn write_series(out: &Path, runs: &[ClassicalJump]) -> Result<(), StudyError> {
+fn write_series(out: &Path, runs: &[&ClassicalJump]) -> Result<(), StudyError> {
     let dir = out.join("runs");
     std::fs::create_dir_all(&dir).map_err(|e| StudyError::io(&dir, e))?;
     for r in runs {
-        let stem = format!("{}_fr{}_y1l0_{}", r.run.variant, r.froude, r.y1_over_l0);
+        let member = r.member.map(|m| format!("_e{m}")).unwrap_or_default();
+        let stem = format!(
+            "{}_fr{}_y1l0_{}{member}",
+            r.run.variant, r.froude, r.y1_over_l0
+        );
         let mut s = String::from("t,toe,y2,e1,e2,n_in,n_out\n");
         for q in &r.samples {
             let _ = writeln!(
@@ -201,7 +546,7 @@ fn write_series(out: &Path, runs: &[ClassicalJump]) -> Result<(), StudyError> {
     Ok(())
 }
 
-fn figures(out: &Path, runs: &[ClassicalJump], md: &mut String) -> Result<(), StudyError> {
+fn figures(out: &Path, runs: &[&ClassicalJump], md: &mut String) -> Result<(), StudyError> {
     let colour = |k: usize| PALETTE[k % PALETTE.len()];
     let lines: Vec<Line> = runs
         .iter()
@@ -235,19 +580,17 @@ fn figures(out: &Path, runs: &[ClassicalJump], md: &mut String) -> Result<(), St
         .enumerate()
         .map(|(k, r)| {
             let s = r.samples.last();
+            let toe = s.map(|s| s.toe).unwrap_or(Real::NAN);
             Line {
                 label: format!(
                     "{} Fr1 = {} y1/l0 = {}",
                     r.run.variant, r.froude, r.y1_over_l0
                 ),
-                points: s
-                    .map(|s| {
-                        s.x.iter()
-                            .zip(&s.h)
-                            .map(|(x, h)| ((x - s.toe) / r.y2_belanger, h / r.y2_belanger))
-                            .collect()
-                    })
-                    .unwrap_or_default(),
+                points: r
+                    .final_profile
+                    .iter()
+                    .map(|(x, h)| ((x - toe) / r.y2_belanger, h / r.y2_belanger))
+                    .collect(),
                 colour: colour(k),
                 markers: false,
             }
@@ -272,7 +615,8 @@ V1 = Fr1 √(g y1) enters at x = 0; the fluid starts as the conjugate step profi
 tailwater y_t = y2*, which holds the level at its face at y_t (it drains more than the inflow when the water \
 there stands higher, less when lower). Both buffers are eight columns of particles whose pressure is \
 solved with the fluid's and whose motion is prescribed (after Shakibaeinia & Jin 2010); the inflow's \
-discharge is exact by construction. The run lasts two flushing times of the channel behind the toe \
+discharge is exact by construction. Fluid that flows back upstream past the inflow face is removed and counted \
+with the outflow (`open_channel.remove_backflow`). The run lasts two flushing times of the channel behind the toe \
 (2 · 6 y2* / V2) plus the inflow's time to the toe; the settled part is its second half.\n\n\
 Measured every 0.05 s: the toe x1, the first point from the inflow where the smoothed depth reaches \
 y1 + ¼(y2* − y1); y2, the median depth of the plateau [x1 + 4.5 y2*, outflow − y2*]; the roller length Lr, \
@@ -297,7 +641,7 @@ over the incoming stream as a plunging tongue before the roller forms, so the to
 - **Missing from this report**, with the reason: Fr1 = 6 and 8 (10 and about 30 minutes each at y1/l0 = 5; \
 `mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
 targets, beyond Fr1 = 2 (Fr1 = 8 there is about 3·10⁵ particles for 1.4·10⁵ steps, days on 2 cores), \
-ensembles of seeded runs (the spread here is over time within one run), the modern \
+more than three members at y1/l0 = 20 (one member takes about 17 minutes on 2 threads), the modern \
 variants (`hs_symmetric_gc`, `khayyer_gotoh`) at any resolution but y1/l0 = 5, and `tanaka_masunaga`, \
 which diverges in a tank at rest (the validation report). Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
 targets be called met or missed; the other rows show where the coarse runs stand.\n";

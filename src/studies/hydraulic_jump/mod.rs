@@ -11,5 +11,4 @@ pub mod reference;
 pub mod report;
 pub mod sensitivity;
 pub mod snapshots;
-pub mod spread;
 pub mod sweep;

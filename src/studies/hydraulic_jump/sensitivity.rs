@@ -15,9 +15,9 @@
 
 use super::accuracy::{self, load_all, RunData};
 use super::reference::Source;
-use super::spread::Spread;
 use super::sweep::{self, SweepConfig};
 use crate::math::Real;
+use crate::studies::spread::Spread;
 use crate::studies::StudyError;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

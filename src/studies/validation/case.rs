@@ -38,7 +38,7 @@ pub fn scene_error(name: &str, message: &str) -> StudyError {
 }
 
 /// What every case reports about the run itself.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct RunInfo {
     pub variant: String,
     pub l0: Real,

@@ -5,7 +5,7 @@ use super::{f, Combination, Ctx, Doc, Group};
 use crate::math::Real;
 use crate::studies::hydraulic_jump::accuracy::{self, Comparison, RunData};
 use crate::studies::hydraulic_jump::reference::{Source, PUBLISHED_RMS};
-use crate::studies::hydraulic_jump::spread::Spread;
+use crate::studies::spread::Spread;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 

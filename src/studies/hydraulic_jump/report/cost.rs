@@ -5,7 +5,7 @@ use super::{f, Combination, Ctx, Doc};
 use crate::math::Real;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::report::ReportError;
-use crate::studies::hydraulic_jump::spread::Spread;
+use crate::studies::spread::Spread;
 use plotters::style::RGBColor;
 use std::fmt::Write as _;
 

@@ -12,10 +12,10 @@ mod what_ran;
 
 use super::accuracy::{self as acc, Comparison, RunData};
 use super::reference::Source;
-use super::spread::Spread;
 use crate::math::Real;
 use crate::report::plot::PALETTE;
 use crate::report::ReportError;
+use crate::studies::spread::Spread;
 use plotters::style::RGBColor;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

@@ -5,7 +5,7 @@
 use super::{f, Ctx, Doc};
 use crate::math::{Real, STANDARD_GRAVITY};
 use crate::studies::hydraulic_jump::measure::JumpSample;
-use crate::studies::hydraulic_jump::spread::Spread;
+use crate::studies::spread::Spread;
 use std::fmt::Write as _;
 
 /// The textbook contraction coefficient of a sharp-edged sluice gate.
