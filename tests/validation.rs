@@ -8,7 +8,7 @@ use mpslab::config::scene::Lattice;
 use mpslab::config::{load_variant, Override, VariantConfig};
 use mpslab::math::{Real, STANDARD_GRAVITY};
 use mpslab::particles::Kind;
-use mpslab::studies::hydraulic_jump::spread::Spread;
+use mpslab::studies::spread::Spread;
 use mpslab::studies::validation::{self as cases, Flow, RunInfo};
 
 fn variant(name: &str, sets: &[&str]) -> VariantConfig {

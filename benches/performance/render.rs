@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use mpslab::report::plot::{self, Line, PALETTE};
-use mpslab::studies::hydraulic_jump::spread::Spread;
+use mpslab::studies::spread::Spread;
 use std::fmt::Write as _;
 use std::path::Path;
 
