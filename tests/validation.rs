@@ -535,3 +535,55 @@ fn classical_jump_at_froude_2_stands_at_belanger_depth() {
         m.mass_imbalance
     );
 }
+
+/// The classical-jump study's ensembles: the members of a row differ (the
+/// perturbation acts), a finished run is kept and taken back unchanged by
+/// the next call, and a run with other settings is not taken for it.
+#[test]
+fn classical_jump_members_differ_and_finished_runs_are_kept() {
+    use mpslab::studies::classical_jump::report::{run, Execution, PlanRow};
+    use std::sync::Mutex;
+    let dir = std::env::temp_dir().join(format!("mpslab_cj_ensemble_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let plan = vec![PlanRow {
+        variant: "fast".into(),
+        froude: 2.0,
+        y1_over_l0: 5.0,
+        members: 2,
+    }];
+    let exec = Execution {
+        jobs: 2,
+        threads: 2,
+        cache: Some(dir.join("runs")),
+    };
+    let report = dir.join("report");
+    let log = Mutex::new(Vec::<String>::new());
+    let study = |passes: Real| {
+        log.lock().unwrap().clear();
+        run(&report, &plan, passes, &exec, &|m| {
+            log.lock().unwrap().push(m.to_string())
+        })
+        .unwrap();
+        let lines = log.lock().unwrap().clone();
+        let count = |what: &str| lines.iter().filter(|l| l.contains(what)).count();
+        (count(": running"), count(": kept from"))
+    };
+    assert_eq!(study(0.1), (2, 0));
+    let samples = |m: u32| {
+        std::fs::read_to_string(report.join(format!("runs/fast_fr2_y1l0_5_e{m}_samples.csv")))
+            .unwrap()
+    };
+    let (first, second) = (samples(1), samples(2));
+    assert_ne!(first, second, "the two members ran the same run");
+    let results = std::fs::read_to_string(report.join("results.csv")).unwrap();
+    // Taken back from the kept runs: nothing runs, the same report.
+    assert_eq!(study(0.1), (0, 2));
+    assert_eq!(samples(1), first);
+    assert_eq!(
+        std::fs::read_to_string(report.join("results.csv")).unwrap(),
+        results
+    );
+    // Another length is another run.
+    assert_eq!(study(0.12), (2, 0));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -645,3 +645,22 @@ more than three members at y1/l0 = 20 (one member takes about 17 minutes on 2 th
 variants (`hs_symmetric_gc`, `khayyer_gotoh`) at any resolution but y1/l0 = 5, and `tanaka_masunaga`, \
 which diverges in a tank at rest (the validation report). Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
 targets be called met or missed; the other rows show where the coarse runs stand.\n";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_is_an_ensemble_but_the_finest_is_capped() {
+        let p = plan(false, 5);
+        assert!(p.iter().all(|r| r.members
+            == if r.y1_over_l0 == 20.0 {
+                FINEST_MEMBERS
+            } else {
+                5
+            }));
+        assert!(plan(false, 1).iter().all(|r| r.members == 1));
+        assert_eq!(members(1), vec![None]);
+        assert_eq!(members(3), vec![Some(1), Some(2), Some(3)]);
+    }
+}
