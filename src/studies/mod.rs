@@ -4,6 +4,7 @@
 pub mod classical_jump;
 pub mod depth;
 pub mod hydraulic_jump;
+pub mod jobs;
 pub mod peers;
 pub mod series;
 pub mod spread;

@@ -6,6 +6,7 @@ use super::{classical_jump, ClassicalJump, PERTURBATION};
 use crate::config::{self, VariantConfig};
 use crate::math::Real;
 use crate::report::plot::{self, Line, Markers, PALETTE};
+use crate::studies::jobs::side_by_side;
 use crate::studies::spread::Spread;
 use crate::studies::StudyError;
 use serde::{Deserialize, Serialize};
@@ -97,22 +98,18 @@ struct CachedRun {
     result: ClassicalJump,
 }
 
-/// One run of the plan: a row and a member.
-#[derive(Clone, Debug)]
+/// One run of the plan: a row and a member, where it is kept and the
+/// settings a kept run must have been made with.
 struct Task {
     row: usize,
     member: Option<u32>,
+    name: String,
+    file: Option<PathBuf>,
+    key: String,
 }
 
 fn stem(row: &PlanRow) -> String {
     format!("{}_fr{}_y1l0_{}", row.variant, row.froude, row.y1_over_l0)
-}
-
-fn member_stem(row: &PlanRow, member: Option<u32>) -> String {
-    match member {
-        Some(m) => format!("{}_e{m}", stem(row)),
-        None => stem(row),
-    }
 }
 
 fn members(n: u32) -> Vec<Option<u32>> {
@@ -123,13 +120,77 @@ fn members(n: u32) -> Vec<Option<u32>> {
     }
 }
 
-/// A row's ensemble, with the revisions and side-by-side jobs its runs had.
+/// A row's ensemble, members ascending.
 struct RowRuns {
     row: PlanRow,
     runs: Vec<ClassicalJump>,
 }
 
-/// Run (or take from the cache) every member of every row, `jobs` at a time.
+/// Every run of the plan, longest first (finer, then faster inflow), so
+/// that side-by-side runs end together. A kept run is reused only with the
+/// same variant, scene file, case, length and member.
+fn tasks(
+    plan: &Plan,
+    variants: &[VariantConfig],
+    passes: Real,
+    cache: Option<&Path>,
+) -> Result<Vec<Task>, StudyError> {
+    let scene_path = crate::studies::validation::case::scene_path("classical_jump");
+    let scene_text =
+        std::fs::read_to_string(&scene_path).map_err(|e| StudyError::io(&scene_path, e))?;
+    let mut tasks = Vec::new();
+    for (k, row) in plan.iter().enumerate() {
+        let variant = toml::to_string(&variants[k]).map_err(|e| StudyError::Cache {
+            path: row.variant.clone(),
+            message: e.to_string(),
+        })?;
+        for member in members(row.members) {
+            let name = match member {
+                Some(m) => format!("{}_e{m}", stem(row)),
+                None => stem(row),
+            };
+            tasks.push(Task {
+                row: k,
+                member,
+                file: cache.map(|d| d.join(format!("{name}.toml"))),
+                name,
+                key: format!(
+                    "{variant}\n{scene_text}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
+                    row.froude, row.y1_over_l0
+                ),
+            });
+        }
+    }
+    let cost = |t: &Task| plan[t.row].y1_over_l0.powi(3) * plan[t.row].froude;
+    tasks.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
+    Ok(tasks)
+}
+
+/// The kept run of a task, if its file holds one with the task's settings.
+fn kept(task: &Task) -> Option<CachedRun> {
+    let text = std::fs::read_to_string(task.file.as_ref()?).ok()?;
+    toml::from_str::<CachedRun>(&text)
+        .ok()
+        .filter(|c| c.key == task.key)
+}
+
+/// Keep a finished run in the task's file.
+fn keep(task: &Task, run: CachedRun) -> Result<(), StudyError> {
+    let Some(f) = &task.file else {
+        return Ok(());
+    };
+    let text = toml::to_string(&run).map_err(|e| StudyError::Cache {
+        path: f.display().to_string(),
+        message: e.to_string(),
+    })?;
+    if let Some(d) = f.parent() {
+        std::fs::create_dir_all(d).map_err(|e| StudyError::io(d, e))?;
+    }
+    std::fs::write(f, text).map_err(|e| StudyError::io(f, e))
+}
+
+/// Run (or take from the cache) every member of every row, `jobs` at a
+/// time; returns the rows and the revisions their runs were made at.
 fn run_all(
     plan: &Plan,
     variants: &[VariantConfig],
@@ -137,122 +198,55 @@ fn run_all(
     exec: &Execution,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<(Vec<RowRuns>, Vec<String>), StudyError> {
-    let mut tasks: Vec<Task> = plan
-        .iter()
-        .enumerate()
-        .flat_map(|(row, r)| {
-            members(r.members)
-                .into_iter()
-                .map(move |member| Task { row, member })
-        })
-        .collect();
-    // Longest first (finer, then faster inflow), so that side-by-side runs end together.
-    tasks.sort_by(|a, b| {
-        let cost = |t: &Task| plan[t.row].y1_over_l0.powi(3) * plan[t.row].froude;
-        cost(b).total_cmp(&cost(a))
-    });
-    // A kept run is reused only with the same variant, scene file, length and member.
-    let scene_path = crate::studies::validation::case::scene_path("classical_jump");
-    let scene_text =
-        std::fs::read_to_string(&scene_path).map_err(|e| StudyError::io(&scene_path, e))?;
-    let key = |t: &Task| -> String {
-        let v = toml::to_string(&variants[t.row]).unwrap_or_default();
-        let row = &plan[t.row];
-        format!(
-            "{v}\n{scene_text}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {:?}\n",
-            row.froude, row.y1_over_l0, t.member
-        )
-    };
+    let tasks = tasks(plan, variants, passes, exec.cache.as_deref())?;
     let per_job = (exec.threads / exec.jobs.max(1)).max(1);
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let done: std::sync::Mutex<Vec<Option<(ClassicalJump, String)>>> =
-        std::sync::Mutex::new(vec![None; tasks.len()]);
-    let failed: std::sync::Mutex<Option<StudyError>> = std::sync::Mutex::new(None);
     let total = tasks.len();
-    std::thread::scope(|scope| {
-        for _ in 0..exec.jobs.max(1) {
-            scope.spawn(|| {
-                let pool = match rayon::ThreadPoolBuilder::new().num_threads(per_job).build() {
-                    Ok(p) => p,
-                    Err(e) => {
-                        *failed.lock().unwrap() = Some(StudyError::Thread(e.to_string()));
-                        return;
-                    }
-                };
-                loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    if k >= total || failed.lock().unwrap().is_some() {
-                        return;
-                    }
-                    let t = &tasks[k];
-                    let row = &plan[t.row];
-                    let name = member_stem(row, t.member);
-                    let file = exec.cache.as_ref().map(|d| d.join(format!("{name}.toml")));
-                    let want = key(t);
-                    let cached = file
-                        .as_ref()
-                        .and_then(|f| std::fs::read_to_string(f).ok())
-                        .and_then(|text| toml::from_str::<CachedRun>(&text).ok())
-                        .filter(|c| c.key == want);
-                    let outcome = match cached {
-                        Some(c) => {
-                            log(&format!("[{}/{total}] {name}: kept from {} (revision {})", k + 1,
-                                file.as_ref().map(|f| f.display().to_string()).unwrap_or_default(), c.revision));
-                            Ok((c.result, c.revision))
-                        }
-                        None => {
-                            log(&format!("[{}/{total}] {name}: running ({per_job} thread(s))", k + 1));
-                            pool.install(|| {
-                                classical_jump(&variants[t.row], row.froude, row.y1_over_l0, passes, t.member, &[])
-                            })
-                            .and_then(|r| {
-                                let revision = crate::run::record::GIT_REVISION.to_string();
-                                if let Some(f) = &file {
-                                    let c = CachedRun {
-                                        key: want.clone(),
-                                        revision: revision.clone(),
-                                        threads: per_job,
-                                        jobs: exec.jobs,
-                                        result: r.clone(),
-                                    };
-                                    let text = toml::to_string(&c).map_err(|e| StudyError::Cache {
-                                        path: f.display().to_string(),
-                                        message: e.to_string(),
-                                    })?;
-                                    if let Some(d) = f.parent() {
-                                        std::fs::create_dir_all(d).map_err(|e| StudyError::io(d, e))?;
-                                    }
-                                    std::fs::write(f, text).map_err(|e| StudyError::io(f, e))?;
-                                }
-                                log(&format!(
-                                    "[{}/{total}] {name}: y2/y2* {:.3}, Lr/Lr_H {:.3}, drift/V1 {:+.4}, mass {:+.4}, {:.0} s{}",
-                                    k + 1,
-                                    r.y2_over_belanger(),
-                                    r.roller_over_hager(),
-                                    r.toe_drift_over_v1(),
-                                    r.measured.mass_imbalance,
-                                    r.run.wall_seconds,
-                                    r.run.diverged.as_ref().map(|d| format!(", DIVERGED: {d}")).unwrap_or_default()
-                                ));
-                                Ok((r, revision))
-                            })
-                        }
-                    };
-                    match outcome {
-                        Ok(r) => done.lock().unwrap()[k] = Some(r),
-                        Err(e) => {
-                            *failed.lock().unwrap() = Some(e);
-                            return;
-                        }
-                    }
-                }
-            });
+    let done = side_by_side(total, exec.jobs, per_job, |k| {
+        let t = &tasks[k];
+        let tag = format!("[{}/{total}] {}", k + 1, t.name);
+        if let Some(c) = kept(t) {
+            log(&format!(
+                "{tag}: kept from its file (revision {})",
+                c.revision
+            ));
+            return Ok((c.result, c.revision));
         }
-    });
-    if let Some(e) = failed.into_inner().unwrap() {
-        return Err(e);
-    }
-    let done = done.into_inner().unwrap();
+        log(&format!("{tag}: running ({per_job} thread(s))"));
+        let row = &plan[t.row];
+        let r = classical_jump(
+            &variants[t.row],
+            row.froude,
+            row.y1_over_l0,
+            passes,
+            t.member,
+            &[],
+        )?;
+        let revision = crate::run::record::GIT_REVISION.to_string();
+        keep(
+            t,
+            CachedRun {
+                key: t.key.clone(),
+                revision: revision.clone(),
+                threads: per_job,
+                jobs: exec.jobs,
+                result: r.clone(),
+            },
+        )?;
+        log(&format!(
+            "{tag}: y2/y2* {:.3}, Lr/Lr_H {:.3}, drift/V1 {:+.4}, mass {:+.4}, {:.0} s{}",
+            r.y2_over_belanger(),
+            r.roller_over_hager(),
+            r.toe_drift_over_v1(),
+            r.measured.mass_imbalance,
+            r.run.wall_seconds,
+            r.run
+                .diverged
+                .as_ref()
+                .map(|d| format!(", DIVERGED: {d}"))
+                .unwrap_or_default()
+        ));
+        Ok((r, revision))
+    })?;
     let mut rows: Vec<RowRuns> = plan
         .iter()
         .map(|r| RowRuns {
@@ -262,10 +256,10 @@ fn run_all(
         .collect();
     let mut revisions: Vec<String> = Vec::new();
     // Back in plan order, members ascending.
-    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    let mut order: Vec<usize> = (0..total).collect();
     order.sort_by_key(|&k| (tasks[k].row, tasks[k].member));
     for k in order {
-        let (r, rev) = done[k].clone().expect("every task ran or failed");
+        let (r, rev) = done[k].clone();
         if !revisions.contains(&rev) {
             revisions.push(rev);
         }
@@ -327,12 +321,22 @@ fn status_cell(runs: &[ClassicalJump]) -> String {
     }
 }
 
+/// The rows of a study at one Fr1 and y1/l0: (variant, its members).
+struct Group<'a> {
+    froude: Real,
+    y1_over_l0: Real,
+    rows: Vec<(&'a str, &'a [ClassicalJump])>,
+}
+
+/// A variant's spread of one figure.
+type Named<'a> = (&'a str, Spread);
+
 /// Which variants differ beyond the spread in a group of rows at the same
 /// Fr1 and y1/l0: for each figure, the variant closest to the theory and
 /// the ones it is clearly closer than (the mean error plus its standard
 /// deviation below the other's mean error minus its standard deviation);
 /// the rest are within the spread of it.
-fn significance(groups: &[(Real, Real, Vec<(&str, &[ClassicalJump])>)]) -> String {
+fn significance(groups: &[Group]) -> String {
     let mut md = String::new();
     type Err = fn(&ClassicalJump) -> Real;
     let figures: [(&str, Err); 3] = [
@@ -340,7 +344,12 @@ fn significance(groups: &[(Real, Real, Vec<(&str, &[ClassicalJump])>)]) -> Strin
         ("|drift|/V1", |r| r.toe_drift_over_v1().abs()),
         ("|mass imbalance|", |r| r.measured.mass_imbalance.abs()),
     ];
-    for (fr, res, rows) in groups.iter().filter(|g| g.2.len() > 1) {
+    for Group {
+        froude: fr,
+        y1_over_l0: res,
+        rows,
+    } in groups.iter().filter(|g| g.rows.len() > 1)
+    {
         for (label, f) in figures {
             let spreads: Vec<(&str, Spread)> = rows
                 .iter()
@@ -356,11 +365,11 @@ fn significance(groups: &[(Real, Real, Vec<(&str, &[ClassicalJump])>)]) -> Strin
             else {
                 continue;
             };
-            let (clear, within): (Vec<&(&str, Spread)>, Vec<&(&str, Spread)>) = spreads
+            let (clear, within): (Vec<&Named>, Vec<&Named>) = spreads
                 .iter()
                 .filter(|(v, _)| v != best)
                 .partition(|(_, s)| bs.clearly_below(s));
-            let names = |v: &[&(&str, Spread)]| {
+            let names = |v: &[&Named]| {
                 if v.is_empty() {
                     "none".to_string()
                 } else {
@@ -487,15 +496,19 @@ pub fn run(
         }
     }
     // Groups of rows at the same Fr1 and y1/l0, for the differences that count.
-    let mut groups: Vec<(Real, Real, Vec<(&str, &[ClassicalJump])>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     for rr in &rows {
         let entry = (rr.row.variant.as_str(), rr.runs.as_slice());
         match groups
             .iter_mut()
-            .find(|g| g.0 == rr.row.froude && g.1 == rr.row.y1_over_l0)
+            .find(|g| g.froude == rr.row.froude && g.y1_over_l0 == rr.row.y1_over_l0)
         {
-            Some(g) => g.2.push(entry),
-            None => groups.push((rr.row.froude, rr.row.y1_over_l0, vec![entry])),
+            Some(g) => g.rows.push(entry),
+            None => groups.push(Group {
+                froude: rr.row.froude,
+                y1_over_l0: rr.row.y1_over_l0,
+                rows: vec![entry],
+            }),
         }
     }
     let _ = writeln!(
@@ -662,5 +675,52 @@ mod tests {
         assert!(plan(false, 1).iter().all(|r| r.members == 1));
         assert_eq!(members(1), vec![None]);
         assert_eq!(members(3), vec![Some(1), Some(2), Some(3)]);
+    }
+
+    /// Members whose y2 stands `errors` off Bélanger's (drift and mass 0).
+    fn ensemble(errors: &[Real]) -> Vec<ClassicalJump> {
+        errors
+            .iter()
+            .map(|e| {
+                let mut r = ClassicalJump {
+                    y2_belanger: 1.0,
+                    v1: 1.0,
+                    ..Default::default()
+                };
+                r.measured.y2.0 = 1.0 + e;
+                r
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_difference_counts_only_beyond_the_spread() {
+        let (a, b, c) = (
+            ensemble(&[0.010, 0.012, 0.008]),
+            ensemble(&[0.100, 0.110, 0.090]),
+            ensemble(&[0.005, 0.030, 0.016]),
+        );
+        let group = Group {
+            froude: 2.0,
+            y1_over_l0: 5.0,
+            rows: vec![("a", &a), ("b", &b), ("c", &c)],
+        };
+        let text = significance(&[group]);
+        let line = text.lines().find(|l| l.contains("y2/y2*")).unwrap();
+        assert!(
+            line.contains("`a` is smallest")
+                && line.contains("clearly smaller than `b`; within the spread: `c`"),
+            "{line}"
+        );
+        // A diverged member leaves the figures.
+        let mut d = ensemble(&[0.001, 0.001, 0.5]);
+        d[2].run.diverged = Some("test".into());
+        let group = Group {
+            froude: 2.0,
+            y1_over_l0: 5.0,
+            rows: vec![("b", &b), ("d", &d)],
+        };
+        let text = significance(&[group]);
+        assert!(text.contains("`d` is smallest (0.0010"), "{text}");
     }
 }
