@@ -277,7 +277,6 @@ struct RowFigures {
     head_loss: Spread,
     mass: Spread,
     wall: Spread,
-    completed: usize,
 }
 
 fn figures_of(runs: &[ClassicalJump]) -> RowFigures {
@@ -291,7 +290,6 @@ fn figures_of(runs: &[ClassicalJump]) -> RowFigures {
         head_loss: of(&|r| r.head_loss_over_theory()),
         mass: of(&|r| r.measured.mass_imbalance),
         wall: Spread::of(runs.iter().map(|r| r.run.wall_seconds)),
-        completed: ok.len(),
     }
 }
 
@@ -319,6 +317,84 @@ fn status_cell(runs: &[ClassicalJump]) -> String {
             bad.join("; ")
         )
     }
+}
+
+/// The issue's targets at the finest resolution of the study, row by row:
+/// met by every completed member, by the ensemble's mean only, or missed.
+fn targets(rows: &[RowRuns]) -> String {
+    let finest = rows.iter().map(|r| r.row.y1_over_l0).fold(0.0, Real::max);
+    let mut md = String::new();
+    type Figure = fn(&ClassicalJump) -> Real;
+    let checks: [(&str, Figure, Real); 3] = [
+        (
+            "|y2/y2* − 1|",
+            |r| (r.y2_over_belanger() - 1.0).abs(),
+            Y2_TARGET,
+        ),
+        ("|drift|/V1", |r| r.toe_drift_over_v1().abs(), DRIFT_TARGET),
+        (
+            "|mass imbalance|",
+            |r| r.measured.mass_imbalance.abs(),
+            MASS_TARGET,
+        ),
+    ];
+    for rr in rows.iter().filter(|r| r.row.y1_over_l0 == finest) {
+        let ok: Vec<&ClassicalJump> = rr
+            .runs
+            .iter()
+            .filter(|r| r.run.diverged.is_none())
+            .collect();
+        let verdicts: Vec<String> = checks
+            .iter()
+            .map(|(label, f, target)| {
+                let s = Spread::of(ok.iter().map(|r| f(r)));
+                let verdict = if s.n == 0 {
+                    "not measured"
+                } else if s.max <= *target {
+                    "met by every member"
+                } else if s.mean <= *target {
+                    "met on the mean, not by every member"
+                } else {
+                    "missed"
+                };
+                format!(
+                    "{label} = {:.4} ± {:.4} (worst {:.4}; target {target}): {verdict}",
+                    s.mean, s.sd, s.max
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "- `{}` at Fr1 = {}, y1/l0 = {} ({} of {} members completed): {}.",
+            rr.row.variant,
+            rr.row.froude,
+            rr.row.y1_over_l0,
+            ok.len(),
+            rr.runs.len(),
+            verdicts.join("; ")
+        );
+    }
+    md
+}
+
+/// Which resolutions each variant of the plan ran at (for the reading).
+fn coverage(plan: &Plan) -> String {
+    let mut by_variant: Vec<(&str, Vec<Real>)> = Vec::new();
+    for r in plan {
+        match by_variant.iter_mut().find(|(v, _)| *v == r.variant) {
+            Some((_, res)) if !res.contains(&r.y1_over_l0) => res.push(r.y1_over_l0),
+            Some(_) => {}
+            None => by_variant.push((&r.variant, vec![r.y1_over_l0])),
+        }
+    }
+    let parts: Vec<String> = by_variant
+        .iter()
+        .map(|(v, res)| {
+            let res: Vec<String> = res.iter().map(|x| x.to_string()).collect();
+            format!("`{v}` at y1/l0 = {}", res.join(", "))
+        })
+        .collect();
+    format!("- **Resolutions run**: {}.\n", parts.join("; "))
 }
 
 /// The rows of a study at one Fr1 and y1/l0: (variant, its members).
@@ -388,6 +464,9 @@ fn significance(groups: &[Group]) -> String {
                 names(&within)
             );
         }
+    }
+    if md.is_empty() {
+        md.push_str("- No Fr1 and y1/l0 here has more than one variant.\n");
     }
     md
 }
@@ -471,7 +550,6 @@ pub fn run(
             f.wall.cell(d(0)),
             status_cell(&rr.runs)
         );
-        let _ = f.completed;
         for r in &rr.runs {
             let m = &r.measured;
             let member = r.member.map(|m| m.to_string()).unwrap_or_default();
@@ -511,6 +589,7 @@ pub fn run(
             }),
         }
     }
+    let _ = writeln!(md, "\n### Targets\n\n{}", targets(&rows));
     let _ = writeln!(
         md,
         "\n### Which differences count\n\nA variant is closer to the theory than another only where its mean error plus its \
@@ -524,7 +603,7 @@ pub fn run(
     // The figures show each row's first member.
     let firsts: Vec<&ClassicalJump> = rows.iter().map(|r| &r.runs[0]).collect();
     figures(out, &firsts, &mut md)?;
-    let _ = writeln!(md, "{}", READING);
+    let _ = writeln!(md, "{}{}", READING, coverage(plan));
     std::fs::write(out.join("README.md"), md).map_err(|e| StudyError::io(out, e))?;
     Ok(())
 }
@@ -654,8 +733,8 @@ over the incoming stream as a plunging tongue before the roller forms, so the to
 - **Missing from this report**, with the reason: Fr1 = 6 and 8 (10 and about 30 minutes each at y1/l0 = 5; \
 `mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
 targets, beyond Fr1 = 2 (Fr1 = 8 there is about 3·10⁵ particles for 1.4·10⁵ steps, days on 2 cores), \
-more than three members at y1/l0 = 20 (one member takes about 17 minutes on 2 threads), the modern \
-variants (`hs_symmetric_gc`, `khayyer_gotoh`) at any resolution but y1/l0 = 5, and `tanaka_masunaga`, \
+more than three members at y1/l0 = 20 (one member takes about 17 minutes on 2 threads), every variant \
+but `fast` beyond y1/l0 = 5 (see the resolutions run below), and `tanaka_masunaga`, \
 which diverges in a tank at rest (the validation report). Only Fr1 = 2 reaches the issue's y1/l0 = 20, so only there can its \
 targets be called met or missed; the other rows show where the coarse runs stand.\n";
 
