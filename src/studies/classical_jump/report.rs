@@ -727,6 +727,10 @@ jump whose own conjugate depth differs from the tailwater moves (upstream when t
 The toe's drift is the test of the jump's momentum balance, and its spread the test of its steadiness. \
 A run whose toe still drifts by more than the target is not settled: its y2/y2* and mass imbalance \
 describe a transient, not the boundary's level control.\n\
+- **Read a figure against its spread.** The members of a row differ only by 1e-6 l0 in their start, yet their \
+figures differ by the standard deviations in the table: the jump is chaotic at these resolutions, so one run \
+(or one revision against another) says little, and a difference between two variants smaller than the spread is \
+not a result. *Which differences count* lists those that exceed it.\n\
 - **The start is violent.** The conjugate step has a vertical face y2* − y1 high; it collapses upstream \
 over the incoming stream as a plunging tongue before the roller forms, so the toe first runs upstream \
 (the figure of the toe), and the measurement uses only the second half of the run.\n\
