@@ -46,7 +46,8 @@ pub fn plan(quick: bool, ensemble: u32) -> Plan {
             .map(|fr| row("fast", fr, 5.0, ensemble))
             .collect();
     }
-    // One member of each row takes about 30 minutes on 2 cores (1727 s at cb2b906). Fr1 = 6
+    // One run of every row takes about 30 minutes on 2 cores (1727 s at cb2b906); the
+    // ensembles (5, and 3 at y1/l0 = 20) took 6448 s with --jobs 2 at cd2177e. Fr1 = 6
     // alone takes 10 minutes at y1/l0 = 5 and Fr1 = 8 about half an hour,
     // and halving l0 costs eight times as much, so the committed report has
     // Fr1 = 2 and 4 at y1/l0 = 5 for `fast`, `fast_symmetric` and the two
@@ -611,6 +612,10 @@ pub fn run(
 /// Every run's samples and time-averaged surface velocity, one CSV each in `runs/`.
 fn write_series(out: &Path, runs: &[&ClassicalJump]) -> Result<(), StudyError> {
     let dir = out.join("runs");
+    // The report's own folder: series of runs no longer in the plan go.
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).map_err(|e| StudyError::io(&dir, e))?;
+    }
     std::fs::create_dir_all(&dir).map_err(|e| StudyError::io(&dir, e))?;
     for r in runs {
         let member = r.member.map(|m| format!("_e{m}")).unwrap_or_default();
