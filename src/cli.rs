@@ -438,6 +438,7 @@ pub fn classical_jump_command(
     passes: f64,
     ensemble: u32,
     jobs: usize,
+    sets: Vec<String>,
     out: Option<PathBuf>,
     runs: Option<PathBuf>,
 ) -> Result<ExitCode, CliError> {
@@ -465,9 +466,20 @@ pub fn classical_jump_command(
         cache: Some(runs.unwrap_or_else(|| PathBuf::from("runs/classical-jump"))),
     };
     let started = std::time::Instant::now();
-    report::run(&out, &report::plan(quick, ensemble), passes, &exec, &|m| {
-        eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
-    })?;
+    // A bad override (unknown key, value out of range) fails here, before any run.
+    {
+        let mut probe = sets.clone();
+        probe.push("end_time=0.01".into());
+        crate::studies::validation::case::build("classical_jump", &probe)?;
+    }
+    report::run(
+        &out,
+        &report::plan(quick, ensemble),
+        passes,
+        &sets,
+        &exec,
+        &|m| eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64()),
+    )?;
     eprintln!(
         "classical-jump report written to {} in {:.0} s",
         out.join("README.md").display(),

@@ -118,6 +118,11 @@ enum Command {
         /// (results do not depend on it; runtimes do).
         #[arg(long, default_value_t = 1)]
         jobs: usize,
+        /// Override a setting of scenes/classical_jump.toml on every run,
+        /// KEY=VALUE without the `scene.` prefix (repeatable), e.g.
+        /// effects.open_channel.remove_backflow=false.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
         /// Report folder (default reports/classical-jump).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -266,9 +271,10 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             passes,
             ensemble,
             jobs,
+            sets,
             out,
             runs,
-        } => cli::classical_jump_command(quick, passes, ensemble, jobs, out, runs),
+        } => cli::classical_jump_command(quick, passes, ensemble, jobs, sets, out, runs),
         Command::Render {
             vtu,
             png,

@@ -538,7 +538,8 @@ fn classical_jump_at_froude_2_stands_at_belanger_depth() {
 
 /// The classical-jump study's ensembles: the members of a row differ (the
 /// perturbation acts), a finished run is kept and taken back unchanged by
-/// the next call, and a run with other settings is not taken for it.
+/// the next call, and a run with another length or scene override is not
+/// taken for it.
 #[test]
 fn classical_jump_members_differ_and_finished_runs_are_kept() {
     use mpslab::studies::classical_jump::report::{run, Execution, PlanRow};
@@ -558,9 +559,9 @@ fn classical_jump_members_differ_and_finished_runs_are_kept() {
     };
     let report = dir.join("report");
     let log = Mutex::new(Vec::<String>::new());
-    let study = |passes: Real| {
+    let study = |passes: Real, sets: &[String]| {
         log.lock().unwrap().clear();
-        run(&report, &plan, passes, &exec, &|m| {
+        run(&report, &plan, passes, sets, &exec, &|m| {
             log.lock().unwrap().push(m.to_string())
         })
         .unwrap();
@@ -568,7 +569,7 @@ fn classical_jump_members_differ_and_finished_runs_are_kept() {
         let count = |what: &str| lines.iter().filter(|l| l.contains(what)).count();
         (count(": running"), count(": kept from"))
     };
-    assert_eq!(study(0.1), (2, 0));
+    assert_eq!(study(0.1, &[]), (2, 0));
     let samples = |m: u32| {
         std::fs::read_to_string(report.join(format!("runs/fast_fr2_y1l0_5_e{m}_samples.csv")))
             .unwrap()
@@ -577,13 +578,16 @@ fn classical_jump_members_differ_and_finished_runs_are_kept() {
     assert_ne!(first, second, "the two members ran the same run");
     let results = std::fs::read_to_string(report.join("results.csv")).unwrap();
     // Taken back from the kept runs: nothing runs, the same report.
-    assert_eq!(study(0.1), (0, 2));
+    assert_eq!(study(0.1, &[]), (0, 2));
     assert_eq!(samples(1), first);
     assert_eq!(
         std::fs::read_to_string(report.join("results.csv")).unwrap(),
         results
     );
-    // Another length is another run.
-    assert_eq!(study(0.12), (2, 0));
+    // Another length, or another scene override, is another run.
+    assert_eq!(study(0.12, &[]), (2, 0));
+    let sets = ["effects.open_channel.remove_backflow=false".to_string()];
+    assert_eq!(study(0.12, &sets), (2, 0));
+    assert_eq!(study(0.12, &sets), (0, 2));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -129,11 +129,12 @@ struct RowRuns {
 
 /// Every run of the plan, longest first (finer, then faster inflow), so
 /// that side-by-side runs end together. A kept run is reused only with the
-/// same variant, scene file, case, length and member.
+/// same variant, scene file and overrides, case, length and member.
 fn tasks(
     plan: &Plan,
     variants: &[VariantConfig],
     passes: Real,
+    sets: &[String],
     cache: Option<&Path>,
 ) -> Result<Vec<Task>, StudyError> {
     let scene_path = crate::studies::validation::case::scene_path("classical_jump");
@@ -156,7 +157,7 @@ fn tasks(
                 file: cache.map(|d| d.join(format!("{name}.toml"))),
                 name,
                 key: format!(
-                    "{variant}\n{scene_text}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
+                    "{variant}\n{scene_text}\nsets = {sets:?}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
                     row.froude, row.y1_over_l0
                 ),
             });
@@ -196,10 +197,11 @@ fn run_all(
     plan: &Plan,
     variants: &[VariantConfig],
     passes: Real,
+    sets: &[String],
     exec: &Execution,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<(Vec<RowRuns>, Vec<String>), StudyError> {
-    let tasks = tasks(plan, variants, passes, exec.cache.as_deref())?;
+    let tasks = tasks(plan, variants, passes, sets, exec.cache.as_deref())?;
     let per_job = (exec.threads / exec.jobs.max(1)).max(1);
     let total = tasks.len();
     let done = side_by_side(total, exec.jobs, per_job, |k| {
@@ -220,7 +222,7 @@ fn run_all(
             row.y1_over_l0,
             passes,
             t.member,
-            &[],
+            sets,
         )?;
         let revision = crate::run::record::GIT_REVISION.to_string();
         keep(
@@ -477,6 +479,7 @@ pub fn run(
     out: &Path,
     plan: &Plan,
     passes: Real,
+    sets: &[String],
     exec: &Execution,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<(), StudyError> {
@@ -486,7 +489,7 @@ pub fn run(
         .iter()
         .map(|r| config::load_variant(&dir.join(format!("{}.toml", r.variant)), &[]))
         .collect::<Result<_, _>>()?;
-    let (rows, revisions) = run_all(plan, &variants, passes, exec, log)?;
+    let (rows, revisions) = run_all(plan, &variants, passes, sets, exec, log)?;
     let mut loaded: Vec<&VariantConfig> = Vec::new();
     for v in &variants {
         if !loaded.iter().any(|l| l.name == v.name) {
@@ -505,6 +508,16 @@ pub fn run(
         exec.jobs,
         per_job
     );
+    if !sets.is_empty() {
+        let _ = writeln!(
+            md,
+            "Scene overrides on every run: {}.\n",
+            sets.iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let _ = writeln!(
         md,
         "Variants (c = √(γ/(ρα)) is the effective sound speed of the pressure equation):\n\n{}",
