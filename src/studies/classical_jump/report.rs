@@ -140,6 +140,13 @@ fn tasks(
     let scene_path = crate::studies::validation::case::scene_path("classical_jump");
     let scene_text =
         std::fs::read_to_string(&scene_path).map_err(|e| StudyError::io(&scene_path, e))?;
+    // Without overrides the key is what it was before `--set` existed, so
+    // runs kept then are still taken back.
+    let overrides = if sets.is_empty() {
+        String::new()
+    } else {
+        format!("sets = {sets:?}\n")
+    };
     let mut tasks = Vec::new();
     for (k, row) in plan.iter().enumerate() {
         let variant = toml::to_string(&variants[k]).map_err(|e| StudyError::Cache {
@@ -157,7 +164,7 @@ fn tasks(
                 file: cache.map(|d| d.join(format!("{name}.toml"))),
                 name,
                 key: format!(
-                    "{variant}\n{scene_text}\nsets = {sets:?}\nfroude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
+                    "{variant}\n{scene_text}\n{overrides}froude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
                     row.froude, row.y1_over_l0
                 ),
             });
