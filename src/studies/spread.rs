@@ -5,6 +5,15 @@
 
 use crate::math::Real;
 
+/// The members of an ensemble of `n` runs: seeds 1..=n, or one unperturbed run.
+pub fn members(n: u32) -> Vec<Option<u32>> {
+    if n <= 1 {
+        vec![None]
+    } else {
+        (1..=n).map(Some).collect()
+    }
+}
+
 /// Mean, sample standard deviation, range and count of the finite values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spread {
@@ -90,6 +99,12 @@ impl Spread {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_ensemble_is_seeds_one_to_n_or_one_unperturbed_run() {
+        assert_eq!(members(1), vec![None]);
+        assert_eq!(members(3), vec![Some(1), Some(2), Some(3)]);
+    }
 
     #[test]
     fn spread_of_values_and_clear_differences() {

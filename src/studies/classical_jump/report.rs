@@ -7,7 +7,7 @@ use crate::config::{self, VariantConfig};
 use crate::math::Real;
 use crate::report::plot::{self, Line, Markers, PALETTE};
 use crate::studies::jobs::side_by_side;
-use crate::studies::spread::Spread;
+use crate::studies::spread::{members, Spread};
 use crate::studies::StudyError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -111,14 +111,6 @@ struct Task {
 
 fn stem(row: &PlanRow) -> String {
     format!("{}_fr{}_y1l0_{}", row.variant, row.froude, row.y1_over_l0)
-}
-
-fn members(n: u32) -> Vec<Option<u32>> {
-    if n <= 1 {
-        vec![None]
-    } else {
-        (1..=n).map(Some).collect()
-    }
 }
 
 /// A row's ensemble, members ascending.
@@ -781,8 +773,6 @@ mod tests {
                 5
             }));
         assert!(plan(false, 1).iter().all(|r| r.members == 1));
-        assert_eq!(members(1), vec![None]);
-        assert_eq!(members(3), vec![Some(1), Some(2), Some(3)]);
     }
 
     /// Members whose y2 stands `errors` off Bélanger's (drift and mass 0).

@@ -9,6 +9,7 @@ use crate::particles::Kind;
 use crate::run::record::{RunRecord, Status};
 use crate::run::{self, RunOptions};
 use crate::scene::Scene;
+use crate::studies::spread::members;
 use crate::studies::StudyError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -302,15 +303,6 @@ pub fn run_id(
         courant.map(|c| format!("__c{c}")).unwrap_or_default(),
         member.map(|m| format!("__e{m}")).unwrap_or_default()
     )
-}
-
-/// The members of an ensemble of `n` runs: seeds 1..=n, or one unperturbed run.
-fn members(n: u32) -> Vec<Option<u32>> {
-    if n <= 1 {
-        vec![None]
-    } else {
-        (1..=n).map(Some).collect()
-    }
 }
 
 /// The Courant axis: each listed number, or the scene's own (none).
