@@ -75,6 +75,30 @@ const Y2_TARGET: Real = 0.03;
 const DRIFT_TARGET: Real = 0.02;
 const MASS_TARGET: Real = 0.01;
 
+/// A member's error in one figure.
+type ErrorOf = fn(&ClassicalJump) -> Real;
+
+/// The figures the targets and the comparison between variants read:
+/// label, a member's error, the issue's target.
+const ERRORS: [(&str, ErrorOf, Real); 3] = [
+    (
+        "|y2/y2* − 1|",
+        |r| (r.y2_over_belanger() - 1.0).abs(),
+        Y2_TARGET,
+    ),
+    ("|drift|/V1", |r| r.toe_drift_over_v1().abs(), DRIFT_TARGET),
+    (
+        "|mass imbalance|",
+        |r| r.measured.mass_imbalance.abs(),
+        MASS_TARGET,
+    ),
+];
+
+/// The members of a row that completed (a diverged one enters no accuracy figure).
+fn completed(runs: &[ClassicalJump]) -> impl Iterator<Item = &ClassicalJump> {
+    runs.iter().filter(|r| r.run.diverged.is_none())
+}
+
 /// How the study runs: how many runs side by side, and where finished runs
 /// are kept so that an interrupted study resumes.
 #[derive(Clone, Debug)]
@@ -86,6 +110,22 @@ pub struct Execution {
     /// One file per finished run; a run whose file holds the same
     /// settings is not run again. None: nothing kept.
     pub cache: Option<PathBuf>,
+}
+
+impl Execution {
+    /// Threads of each side-by-side run's pool.
+    pub fn threads_each(&self) -> usize {
+        (self.threads / self.jobs.max(1)).max(1)
+    }
+}
+
+/// How a run was made: the revision, and how many runs stood side by side
+/// on how many threads each (its runtime depends on both).
+#[derive(Clone, Debug, PartialEq)]
+struct Made {
+    revision: String,
+    jobs: usize,
+    threads: usize,
 }
 
 /// A finished run as kept in the cache: the settings it ran with, the
@@ -191,7 +231,7 @@ fn keep(task: &Task, run: CachedRun) -> Result<(), StudyError> {
 }
 
 /// Run (or take from the cache) every member of every row, `jobs` at a
-/// time; returns the rows and the revisions their runs were made at.
+/// time; returns the rows and the distinct ways their runs were made.
 fn run_all(
     plan: &Plan,
     variants: &[VariantConfig],
@@ -199,9 +239,9 @@ fn run_all(
     sets: &[String],
     exec: &Execution,
     log: &(dyn Fn(&str) + Sync),
-) -> Result<(Vec<RowRuns>, Vec<String>), StudyError> {
+) -> Result<(Vec<RowRuns>, Vec<Made>), StudyError> {
     let tasks = tasks(plan, variants, passes, sets, exec.cache.as_deref())?;
-    let per_job = (exec.threads / exec.jobs.max(1)).max(1);
+    let per_job = exec.threads_each();
     let total = tasks.len();
     let done = side_by_side(total, exec.jobs, per_job, |k| {
         let t = &tasks[k];
@@ -211,7 +251,12 @@ fn run_all(
                 "{tag}: kept from its file (revision {})",
                 c.revision
             ));
-            return Ok((c.result, c.revision));
+            let made = Made {
+                revision: c.revision,
+                jobs: c.jobs,
+                threads: c.threads,
+            };
+            return Ok((c.result, made));
         }
         log(&format!("{tag}: running ({per_job} thread(s))"));
         let row = &plan[t.row];
@@ -223,14 +268,18 @@ fn run_all(
             t.member,
             sets,
         )?;
-        let revision = crate::run::record::GIT_REVISION.to_string();
+        let made = Made {
+            revision: crate::run::record::GIT_REVISION.to_string(),
+            jobs: exec.jobs,
+            threads: per_job,
+        };
         keep(
             t,
             CachedRun {
                 key: t.key.clone(),
-                revision: revision.clone(),
-                threads: per_job,
-                jobs: exec.jobs,
+                revision: made.revision.clone(),
+                threads: made.threads,
+                jobs: made.jobs,
                 result: r.clone(),
             },
         )?;
@@ -247,7 +296,7 @@ fn run_all(
                 .map(|d| format!(", DIVERGED: {d}"))
                 .unwrap_or_default()
         ));
-        Ok((r, revision))
+        Ok((r, made))
     })?;
     let mut rows: Vec<RowRuns> = plan
         .iter()
@@ -256,18 +305,18 @@ fn run_all(
             runs: Vec::new(),
         })
         .collect();
-    let mut revisions: Vec<String> = Vec::new();
+    let mut made: Vec<Made> = Vec::new();
     // Back in plan order, members ascending.
     let mut order: Vec<usize> = (0..total).collect();
     order.sort_by_key(|&k| (tasks[k].row, tasks[k].member));
     for k in order {
-        let (r, rev) = done[k].clone();
-        if !revisions.contains(&rev) {
-            revisions.push(rev);
+        let (r, m) = done[k].clone();
+        if !made.contains(&m) {
+            made.push(m);
         }
         rows[tasks[k].row].runs.push(r);
     }
-    Ok((rows, revisions))
+    Ok((rows, made))
 }
 
 /// Spreads of a row's figures over its completed members.
@@ -282,8 +331,7 @@ struct RowFigures {
 }
 
 fn figures_of(runs: &[ClassicalJump]) -> RowFigures {
-    let ok: Vec<&ClassicalJump> = runs.iter().filter(|r| r.run.diverged.is_none()).collect();
-    let of = |f: &dyn Fn(&ClassicalJump) -> Real| Spread::of(ok.iter().map(|r| f(r)));
+    let of = |f: &dyn Fn(&ClassicalJump) -> Real| Spread::of(completed(runs).map(f));
     RowFigures {
         y2: of(&|r| r.y2_over_belanger()),
         toe: of(&|r| r.measured.toe.0 / r.y1),
@@ -326,27 +374,9 @@ fn status_cell(runs: &[ClassicalJump]) -> String {
 fn targets(rows: &[RowRuns]) -> String {
     let finest = rows.iter().map(|r| r.row.y1_over_l0).fold(0.0, Real::max);
     let mut md = String::new();
-    type Figure = fn(&ClassicalJump) -> Real;
-    let checks: [(&str, Figure, Real); 3] = [
-        (
-            "|y2/y2* − 1|",
-            |r| (r.y2_over_belanger() - 1.0).abs(),
-            Y2_TARGET,
-        ),
-        ("|drift|/V1", |r| r.toe_drift_over_v1().abs(), DRIFT_TARGET),
-        (
-            "|mass imbalance|",
-            |r| r.measured.mass_imbalance.abs(),
-            MASS_TARGET,
-        ),
-    ];
     for rr in rows.iter().filter(|r| r.row.y1_over_l0 == finest) {
-        let ok: Vec<&ClassicalJump> = rr
-            .runs
-            .iter()
-            .filter(|r| r.run.diverged.is_none())
-            .collect();
-        let verdicts: Vec<String> = checks
+        let ok: Vec<&ClassicalJump> = completed(&rr.runs).collect();
+        let verdicts: Vec<String> = ERRORS
             .iter()
             .map(|(label, f, target)| {
                 let s = Spread::of(ok.iter().map(|r| f(r)));
@@ -416,27 +446,16 @@ type Named<'a> = (&'a str, Spread);
 /// the rest are within the spread of it.
 fn significance(groups: &[Group]) -> String {
     let mut md = String::new();
-    type Err = fn(&ClassicalJump) -> Real;
-    let figures: [(&str, Err); 3] = [
-        ("|y2/y2* − 1|", |r| (r.y2_over_belanger() - 1.0).abs()),
-        ("|drift|/V1", |r| r.toe_drift_over_v1().abs()),
-        ("|mass imbalance|", |r| r.measured.mass_imbalance.abs()),
-    ];
     for Group {
         froude: fr,
         y1_over_l0: res,
         rows,
     } in groups.iter().filter(|g| g.rows.len() > 1)
     {
-        for (label, f) in figures {
+        for (label, f, _) in ERRORS {
             let spreads: Vec<(&str, Spread)> = rows
                 .iter()
-                .map(|(v, runs)| {
-                    (
-                        *v,
-                        Spread::of(runs.iter().filter(|r| r.run.diverged.is_none()).map(f)),
-                    )
-                })
+                .map(|(v, runs)| (*v, Spread::of(completed(runs).map(f))))
                 .filter(|(_, s)| s.n > 0)
                 .collect();
             let Some((best, bs)) = spreads.iter().min_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
@@ -488,7 +507,7 @@ pub fn run(
         .iter()
         .map(|r| config::load_variant(&dir.join(format!("{}.toml", r.variant)), &[]))
         .collect::<Result<_, _>>()?;
-    let (rows, revisions) = run_all(plan, &variants, passes, sets, exec, log)?;
+    let (rows, made) = run_all(plan, &variants, passes, sets, exec, log)?;
     let mut loaded: Vec<&VariantConfig> = Vec::new();
     for v in &variants {
         if !loaded.iter().any(|l| l.name == v.name) {
@@ -497,15 +516,21 @@ pub fn run(
     }
     let mut md = String::new();
     let _ = writeln!(md, "# Classical hydraulic jump in an open channel\n");
-    let per_job = (exec.threads / exec.jobs.max(1)).max(1);
+    // From the runs themselves: a kept run may have been made another way than this call's.
+    let how: Vec<String> = made
+        .iter()
+        .map(|m| {
+            format!(
+                "runs at revision {}; {} run(s) side by side, {} thread(s) each",
+                m.revision, m.jobs, m.threads
+            )
+        })
+        .collect();
     let _ = writeln!(
         md,
-        "Generated by `mpslab classical-jump`; do not edit by hand. mpslab {}, runs at revision {}; \
-         {} run(s) side by side, {} thread(s) each, so a runtime is the cost of a run beside another.\n",
+        "Generated by `mpslab classical-jump`; do not edit by hand. mpslab {}, {}, so a runtime is the cost of a run beside another.\n",
         crate::run::record::VERSION,
-        revisions.join(", "),
-        exec.jobs,
-        per_job
+        how.join("; and ")
     );
     if !sets.is_empty() {
         let _ = writeln!(
