@@ -14,7 +14,7 @@ pub struct OpenChannelConfig {
     /// with the outflow). A backflow into an inflow boundary is ill-posed:
     /// kept, such particles sit beside the buffer's upstream face, where
     /// the buffer's pressure has blown up (hs_symmetric_gc, Fr1 = 4).
-    /// Default false (the behaviour the committed reports ran with).
+    /// Default false (kept); `scenes/classical_jump.toml` sets it.
     pub remove_backflow: bool,
 }
 
