@@ -219,6 +219,7 @@ pub fn run_command(c: RunCommand) -> Result<ExitCode, CliError> {
         resume,
         max_steps: None,
         sweep: None,
+        side_by_side: 1,
     };
     let r = run(&inputs, &opts)?;
     let rec = &r.record;
@@ -283,6 +284,7 @@ pub fn peer_case_command(
 pub fn compare_command(
     sweep: Option<&Path>,
     shard: Option<&str>,
+    jobs: usize,
     report: bool,
     progress: bool,
 ) -> Result<ExitCode, CliError> {
@@ -292,7 +294,7 @@ pub fn compare_command(
         None => SweepConfig::default(),
     };
     let shard = shard.map(sweep::parse_shard).transpose()?.unwrap_or((1, 1));
-    sweep::compare(&sweep_cfg, shard, report, progress)?;
+    sweep::compare(&sweep_cfg, shard, jobs, report, progress)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -397,6 +399,109 @@ pub fn wall_pressure_command(variants: &[PathBuf], l0: f64) -> Result<ExitCode, 
                 r.run.diverged.as_deref().unwrap_or("ok"),
             );
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `mpslab bore`: section 6 of the validation report (the bore against
+/// Stoker) for some variants at one spacing and still-water ratio, as
+/// ensembles of `ensemble` members (seeds 1..N, initial positions moved by
+/// 1e-6 l0), printed. Beside the front's speed, the speed that mass
+/// conservation across the bore gives from the measured state,
+/// S_q = hm·um / (hm − h1): where the two differ, the front's position (its
+/// jet, its breaking) moves differently from the bore behind it.
+pub fn bore_command(
+    variants: &[PathBuf],
+    l0: f64,
+    ratio: f64,
+    ensemble: u32,
+    jobs: usize,
+) -> Result<ExitCode, CliError> {
+    use crate::studies::spread::{members, Spread};
+    if !(l0 > 0.0) {
+        return Err(CliError::Usage("--l0 must be positive".into()));
+    }
+    if !(ratio > 0.0 && ratio < 1.0) {
+        return Err(CliError::Usage(format!(
+            "--ratio {ratio}: the still water's depth over the column's must lie in (0, 1)"
+        )));
+    }
+    let vs = variants
+        .iter()
+        .map(|p| crate::config::load_variant(p, &[]))
+        .collect::<Result<Vec<_>, _>>()?;
+    let seeds = members(ensemble);
+    let tasks: Vec<(usize, Option<u32>)> = (0..vs.len())
+        .flat_map(|v| seeds.iter().map(move |&m| (v, m)))
+        .collect();
+    let jobs = jobs.clamp(1, tasks.len().max(1));
+    let threads_each = (rayon::current_num_threads() / jobs).max(1);
+    let runs = crate::studies::jobs::side_by_side(tasks.len(), jobs, threads_each, |k| {
+        let (v, member) = tasks[k];
+        let sets: Vec<String> = member
+            .map(|m| {
+                vec![
+                    format!("perturbation.seed={m}"),
+                    format!(
+                        "perturbation.amplitude={}",
+                        crate::studies::spread::PERTURBATION
+                    ),
+                ]
+            })
+            .unwrap_or_default();
+        let b = crate::studies::validation::bore(&vs[v], ratio, l0, &sets)?;
+        eprintln!(
+            "{} member {}: S {:+.2} %, hm {:+.2} %, um {:+.2} % ({:.0} s{})",
+            vs[v].name,
+            member.map_or("–".into(), |m| m.to_string()),
+            100.0 * b.errors.1,
+            100.0 * b.errors.0,
+            100.0 * b.errors.2,
+            b.run.wall_seconds,
+            b.run
+                .diverged
+                .as_deref()
+                .map_or(String::new(), |d| format!(", diverged: {d}"))
+        );
+        Ok(b)
+    })?;
+    println!(
+        "Bore at h1/h0 = {ratio}, l0 = {l0} m; {} member(s) per variant, {jobs} run(s) side by side on {threads_each} thread(s) each. \
+         Errors against Stoker (1957): mean ± sd [min–max] over the completed members.",
+        seeds.len()
+    );
+    println!("| variant | c (m/s) | completed | hm | S (front) | S_q = hm·um/(hm − h1) | um | wall s (mean) |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (v, variant) in vs.iter().enumerate() {
+        let mine: Vec<&crate::studies::validation::Bore> = tasks
+            .iter()
+            .zip(&runs)
+            .filter(|(t, _)| t.0 == v)
+            .map(|(_, b)| b)
+            .collect();
+        let done: Vec<&&crate::studies::validation::Bore> =
+            mine.iter().filter(|b| b.run.diverged.is_none()).collect();
+        let exact_s = done.first().map_or(f64::NAN, |b| b.exact.1);
+        let of = |f: &dyn Fn(&crate::studies::validation::Bore) -> f64| {
+            Spread::of(done.iter().map(|b| f(b)))
+        };
+        let s_q = of(&|b| {
+            let h1 = b.ratio * b.h0;
+            let m = &b.measured;
+            (m.depth * m.velocity / (m.depth - h1) - exact_s) / exact_s
+        });
+        println!(
+            "| {} | {} | {} of {} | {} | {} | {} | {} | {:.0} |",
+            variant.name,
+            crate::studies::variant_table::sound_speed_cell(variant, 1000.0),
+            done.len(),
+            mine.len(),
+            of(&|b| b.errors.0).cell_percent(),
+            of(&|b| b.errors.1).cell_percent(),
+            s_q.cell_percent(),
+            of(&|b| b.errors.2).cell_percent(),
+            Spread::of(mine.iter().map(|b| b.run.wall_seconds)).mean,
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -56,6 +56,11 @@ enum Command {
         /// Run only shard i of n (1-based), e.g. 2/4, for several machines sharing the run folder.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
+        /// Runs side by side, the worker threads shared out between them,
+        /// the costliest first (results do not depend on it; each run's
+        /// runtime does, and its record says how many ran beside it).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
         /// Do not render the report after the runs.
         #[arg(long)]
         no_report: bool,
@@ -95,6 +100,24 @@ enum Command {
         /// Particle spacing in m (default H/40 = 0.0075).
         #[arg(long, default_value_t = 0.0075)]
         l0: f64,
+    },
+    /// The validation report's bore (dam break onto a wet bed, against Stoker) for the given variants, as ensembles (no report).
+    Bore {
+        /// Variant files.
+        #[arg(required = true)]
+        variants: Vec<PathBuf>,
+        /// Particle spacing in m (default h0/40 = 0.025, the report's finest).
+        #[arg(long, default_value_t = 0.025)]
+        l0: f64,
+        /// Still-water depth over the column's (the report runs 0.1 and 0.3).
+        #[arg(long, default_value_t = 0.1)]
+        ratio: f64,
+        /// Members per variant (seeds 1..=N; 1: one unperturbed run).
+        #[arg(long, default_value_t = 5)]
+        ensemble: u32,
+        /// Runs side by side, the worker threads shared out between them.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
     },
     /// The validation report's hard cases (jet, long dam break, long still water, drop) for the given variants (no report).
     HardCases {
@@ -248,9 +271,10 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
         Command::Compare {
             sweep,
             shard,
+            jobs,
             no_report,
             quiet,
-        } => cli::compare_command(sweep.as_deref(), shard.as_deref(), !no_report, !quiet),
+        } => cli::compare_command(sweep.as_deref(), shard.as_deref(), jobs, !no_report, !quiet),
         Command::Validate { quick, out } => cli::validate_command(quick, out),
         Command::StillWater {
             variants,
@@ -259,6 +283,13 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             lattice,
         } => cli::still_water_command(&variants, l0, end, &lattice),
         Command::WallPressure { variants, l0 } => cli::wall_pressure_command(&variants, l0),
+        Command::Bore {
+            variants,
+            l0,
+            ratio,
+            ensemble,
+            jobs,
+        } => cli::bore_command(&variants, l0, ratio, ensemble, jobs),
         Command::HardCases { variants } => cli::hard_cases_command(&variants),
         Command::Sensitivity {
             quick,

@@ -266,6 +266,48 @@ fn sweeps_resume_and_shard() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Guards `compare --jobs`: runs side by side, each on its own pool, write
+/// the same measurements as runs one after the other, and each record says
+/// how many ran beside it and on how many threads.
+#[test]
+fn runs_side_by_side_give_the_same_results() {
+    let dir = tmp("side_by_side");
+    let mut alone = tiny_sweep(&dir.join("alone"));
+    alone.variants.truncate(1);
+    let mut beside = alone.clone();
+    beside.out = dir.join("beside/runs");
+    beside.report = dir.join("beside/report");
+    harness::compare(&alone, (1, 1), 1, false, false).unwrap();
+    harness::compare(&beside, (1, 1), 2, false, false).unwrap();
+    let specs = harness::expand(&alone).unwrap();
+    assert_eq!(specs.len(), 2);
+    for s in &specs {
+        let read = |root: &Path, f: &str| {
+            let d = root.join(s.dir.strip_prefix(&alone.out).unwrap());
+            std::fs::read_to_string(d.join(f)).unwrap()
+        };
+        assert_eq!(
+            read(&alone.out, "jump.csv"),
+            read(&beside.out, "jump.csv"),
+            "{}",
+            s.id
+        );
+        let rec = |root: &Path| -> mpslab::run::record::RunRecord {
+            serde_json::from_str(&read(root, "run.json")).unwrap()
+        };
+        let (a, b) = (rec(&alone.out), rec(&beside.out));
+        assert_eq!((a.side_by_side, b.side_by_side), (1, 2), "{}", s.id);
+        assert_eq!(
+            b.threads,
+            (rayon::current_num_threads() / 2).max(1),
+            "{}",
+            s.id
+        );
+        assert_eq!(a.steps, b.steps, "{}", s.id);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// Guards the report: rendered from stored runs; a stored run whose jump
 /// series reproduces López's experiment exactly scores zero error in the
 /// table, and every figure and the CSV are written.

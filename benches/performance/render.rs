@@ -214,7 +214,31 @@ fn study(md: &mut String) {
         let _ = writeln!(md, "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 10 min | not run yet: {command} | – |\n");
         return;
     }
-    let total: f64 = study.iter().map(|s| s.1.wall_seconds).sum();
+    // Runs one after the other: the study takes the sum of their wall
+    // times. Runs side by side (`compare --jobs`): from the first start to
+    // the last end, read from the records.
+    let beside = study.iter().map(|s| s.1.side_by_side).max().unwrap_or(1);
+    let total: f64 = if beside > 1 {
+        let first = study
+            .iter()
+            .map(|s| s.1.started_unix as f64)
+            .fold(f64::INFINITY, f64::min);
+        let last = study
+            .iter()
+            .map(|s| s.1.started_unix as f64 + s.1.wall_seconds)
+            .fold(0.0, f64::max);
+        last - first
+    } else {
+        study.iter().map(|s| s.1.wall_seconds).sum()
+    };
+    let how = if beside > 1 {
+        format!(
+            " from the first start to the last end, {beside} run(s) side by side on {} thread(s) each",
+            study[0].1.threads
+        )
+    } else {
+        format!(", one after the other on {} thread(s)", study[0].1.threads)
+    };
     let done = study.len() == 3 && study.iter().all(|s| s.1.diverged.is_none());
     let r0 = &study[0].1;
     let ts = &r0.scene.time_step;
@@ -224,13 +248,12 @@ fn study(md: &mut String) {
     );
     let _ = writeln!(
         md,
-        "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 10 min | {:.1} min over {} case(s){}, `{}` at its own compressibility (c = {:.0} m/s), {courant}, {} thread(s), revision {} | {} |\n",
+        "| seed's full study (3 cases, 30 s, l0 = 0.1 m) ≤ 10 min | {:.1} min over {} case(s){}{how}, `{}` at its own compressibility (c = {:.0} m/s), {courant}, revision {} | {} |\n",
         total / 60.0,
         study.len(),
         if done { "" } else { " (incomplete or diverged)" },
         r0.variant.name,
         r0.variant.pressure.sound_speed(r0.scene.fluid.density),
-        r0.threads,
         r0.git_revision,
         if done && total <= 600.0 { "yes" } else { "no" }
     );

@@ -35,6 +35,9 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// Where this run stands in a sweep, for the progress line's sweep ETA.
     pub sweep: Option<crate::observe::SweepPlace>,
+    /// Runs side by side with this one in the process, itself included
+    /// (0 or 1: alone); written to the record.
+    pub side_by_side: usize,
 }
 
 /// Errors that prevent a run from starting or writing (divergence is not
@@ -267,6 +270,7 @@ fn run_in_pool(
         false => None,
     };
     let mut record = RunRecord::start(&sim, scene, scene_file, variant_file, resumed_from);
+    record.side_by_side = opts.side_by_side.max(1);
     record.write(out)?;
     let label = format!("{} / {}", cfg.name, variant.name);
     let resumed_at = resumed_from.map(|r| r.1);

@@ -97,6 +97,12 @@ pub struct RunRecord {
     /// The viscosity scheme that actually ran.
     pub viscosity_scheme: String,
     pub threads: usize,
+    /// Runs of the same process side by side with this one, itself
+    /// included (1: it ran alone; its runtime depends on it, since runs
+    /// beside each other share the memory bandwidth). Records written
+    /// before the field read as 1.
+    #[serde(default = "one")]
+    pub side_by_side: usize,
     pub machine: Machine,
     pub initial_particles: Counts,
     pub final_particles: Counts,
@@ -125,6 +131,10 @@ pub struct RunRecord {
     /// Set when the run continued from a checkpoint (its step and time).
     pub resumed_from: Option<(u64, f64)>,
     pub started_unix: u64,
+}
+
+fn one() -> usize {
+    1
 }
 
 fn counts(p: &Particles) -> Counts {
@@ -158,6 +168,7 @@ impl RunRecord {
             effects: sim.effect_names().iter().map(|s| s.to_string()).collect(),
             viscosity_scheme: sim.viscosity_in_use(),
             threads: rayon::current_num_threads(),
+            side_by_side: 1,
             machine: Machine::current(),
             initial_particles: initial,
             final_particles: initial,

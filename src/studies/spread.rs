@@ -5,7 +5,12 @@
 
 use crate::math::Real;
 
-/// The members of an ensemble of `n` runs: seeds 1..=n, or one unperturbed run.
+/// Amplitude of an ensemble member's perturbation of the initial fluid
+/// positions, in l0: far below any physical scale.
+pub const PERTURBATION: Real = 1e-6;
+
+/// The members of an ensemble of `n`: seeds 1..=n, or one unperturbed run
+/// (None) for n ≤ 1.
 pub fn members(n: u32) -> Vec<Option<u32>> {
     if n <= 1 {
         vec![None]

@@ -39,9 +39,7 @@ use serde::{Deserialize, Serialize};
 /// Simulated time between samples, s.
 pub const SAMPLE: Real = 0.05;
 
-/// Amplitude of an ensemble member's perturbation of the initial fluid
-/// positions, in l0: far below any physical scale.
-pub const PERTURBATION: Real = 1e-6;
+pub use crate::studies::spread::PERTURBATION;
 
 /// One reading of the channel.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -121,7 +121,7 @@ pub fn run(
             ..base.clone()
         };
         eprintln!("setting {}: {}", k + 1, s.label);
-        sweep::compare(&sw, (1, 1), false, progress)?;
+        sweep::compare(&sw, (1, 1), 1, false, progress)?;
         let all = load_all(&dir);
         for &h0 in &base.cases {
             let runs: Vec<&RunData> = all.iter().filter(|r| r.h0 == h0).collect();

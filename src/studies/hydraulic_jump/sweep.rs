@@ -398,15 +398,17 @@ pub fn run_spec(
     spec: &RunSpec,
     progress: bool,
 ) -> Result<SpecOutcome, StudyError> {
-    run_spec_in(sweep, spec, progress, None)
+    run_spec_in(sweep, spec, progress, None, 1)
 }
 
-/// [`run_spec`], its progress line placed in the sweep.
+/// [`run_spec`], its progress line placed in the sweep, with
+/// `side_by_side` runs of the process beside each other.
 fn run_spec_in(
     sweep: &SweepConfig,
     spec: &RunSpec,
     progress: bool,
     place: Option<crate::observe::SweepPlace>,
+    side_by_side: usize,
 ) -> Result<SpecOutcome, StudyError> {
     let sets = spec.overrides(sweep);
     let overrides: Vec<Override> = sets
@@ -450,6 +452,7 @@ fn run_spec_in(
         out_dir: Some(spec.dir.clone()),
         progress,
         sweep: place,
+        side_by_side,
         ..Default::default()
     };
     let result = {
@@ -478,56 +481,83 @@ fn run_spec_in(
 }
 
 /// Run a sweep's shard, then render the report from everything on disk.
+/// `jobs` > 1 runs that many combinations side by side, each on its own
+/// pool of threads / jobs threads, the costliest first (see
+/// [`crate::studies::jobs`]); each run's record says how many ran beside
+/// it, since its runtime depends on it. Results do not.
 pub fn compare(
     sweep: &SweepConfig,
     shard: (usize, usize),
+    jobs: usize,
     report: bool,
     progress: bool,
 ) -> Result<(), StudyError> {
     let specs = expand(sweep)?;
-    let mine: Vec<&RunSpec> = specs.iter().filter(|s| in_shard(s.index, shard)).collect();
+    let mut mine: Vec<&RunSpec> = specs.iter().filter(|s| in_shard(s.index, shard)).collect();
+    let jobs = jobs.clamp(1, mine.len().max(1));
     eprintln!(
-        "sweep `{}`: {} runs ({} in shard {}/{}), output in {}",
+        "sweep `{}`: {} runs ({} in shard {}/{}{}), output in {}",
         sweep.name,
         specs.len(),
         mine.len(),
         shard.0,
         shard.1,
+        if jobs > 1 {
+            format!(", {jobs} side by side")
+        } else {
+            String::new()
+        },
         sweep.out.display()
     );
     let started = std::time::Instant::now();
-    // Wall seconds of the runs this call ran (not the skipped ones), for the ETA.
-    let mut ran: Vec<f64> = Vec::new();
-    for (k, spec) in mine.iter().enumerate() {
-        let t = std::time::Instant::now();
-        let after = mine.len() - k - 1;
-        let mean = (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
-        let place = crate::observe::SweepPlace {
-            index: k + 1,
-            total: mine.len(),
-            after_seconds: mean.map(|m| m * after as f64),
-        };
-        let outcome = run_spec_in(sweep, spec, progress, Some(place))?;
-        if !matches!(outcome, SpecOutcome::Skipped) {
-            ran.push(t.elapsed().as_secs_f64());
+    if jobs > 1 {
+        // Workers take the next run as they finish: the costliest first,
+        // so that the last to finish is a short one.
+        mine.sort_by(|a, b| cost(b).total_cmp(&cost(a)).then(a.index.cmp(&b.index)));
+        let threads_each = (rayon::current_num_threads() / jobs).max(1);
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        crate::studies::jobs::side_by_side(mine.len(), jobs, threads_each, |k| {
+            let t = std::time::Instant::now();
+            let outcome = run_spec_in(sweep, mine[k], false, None, jobs)?;
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+            eprintln!(
+                "[{n}/{}] {}: {} ({:.1} s, {threads_each} thread(s), {jobs} side by side)",
+                mine.len(),
+                mine[k].id,
+                outcome.describe(),
+                t.elapsed().as_secs_f64()
+            );
+            Ok(())
+        })?;
+    } else {
+        // Wall seconds of the runs this call ran (not the skipped ones), for the ETA.
+        let mut ran: Vec<f64> = Vec::new();
+        for (k, spec) in mine.iter().enumerate() {
+            let t = std::time::Instant::now();
+            let after = mine.len() - k - 1;
+            let mean = (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
+            let place = crate::observe::SweepPlace {
+                index: k + 1,
+                total: mine.len(),
+                after_seconds: mean.map(|m| m * after as f64),
+            };
+            let outcome = run_spec_in(sweep, spec, progress, Some(place), 1)?;
+            if !matches!(outcome, SpecOutcome::Skipped) {
+                ran.push(t.elapsed().as_secs_f64());
+            }
+            let eta = match (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64) {
+                Some(m) if after > 0 => format!(", sweep ETA {:.0} s", m * after as f64),
+                _ => String::new(),
+            };
+            eprintln!(
+                "[{}/{}] {}: {} ({:.1} s){eta}",
+                k + 1,
+                mine.len(),
+                spec.id,
+                outcome.describe(),
+                t.elapsed().as_secs_f64()
+            );
         }
-        let what = match &outcome {
-            SpecOutcome::Skipped => "already finished, skipped".to_string(),
-            SpecOutcome::Completed { wall_seconds } => format!("completed in {wall_seconds:.1} s"),
-            SpecOutcome::Diverged { message } => format!("DIVERGED: {message}"),
-        };
-        let eta = match (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64) {
-            Some(m) if after > 0 => format!(", sweep ETA {:.0} s", m * after as f64),
-            _ => String::new(),
-        };
-        eprintln!(
-            "[{}/{}] {}: {} ({:.1} s){eta}",
-            k + 1,
-            mine.len(),
-            spec.id,
-            what,
-            t.elapsed().as_secs_f64()
-        );
     }
     eprintln!("shard done in {:.1} s", started.elapsed().as_secs_f64());
     if report {
@@ -539,6 +569,25 @@ pub fn compare(
         );
     }
     Ok(())
+}
+
+/// A run's cost relative to the others of its sweep, for the order of
+/// runs side by side: particles grow about as h0 / l0² (the reservoir's
+/// depth), steps as √h0 / l0 (the jet's speed √(2 g h0) over the
+/// spacing). Only the order matters.
+fn cost(spec: &RunSpec) -> f64 {
+    spec.h0.powf(1.5) / spec.l0.powi(3)
+}
+
+impl SpecOutcome {
+    /// One phrase for a progress line.
+    fn describe(&self) -> String {
+        match self {
+            SpecOutcome::Skipped => "already finished, skipped".to_string(),
+            SpecOutcome::Completed { wall_seconds } => format!("completed in {wall_seconds:.1} s"),
+            SpecOutcome::Diverged { message } => format!("DIVERGED: {message}"),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -16,9 +16,19 @@ pub(super) fn what_ran(ctx: &Ctx, doc: &mut Doc) {
     let mut threads: Vec<usize> = runs.iter().map(|r| r.record.threads).collect();
     threads.sort();
     threads.dedup();
+    let mut beside: Vec<usize> = runs.iter().map(|r| r.record.side_by_side).collect();
+    beside.sort();
+    beside.dedup();
+    let beside = match beside.as_slice() {
+        [1] => String::new(),
+        b => format!(
+            "; runs side by side in one process (`compare --jobs`): {b:?}, so a run's runtime \
+             includes sharing the machine with the others"
+        ),
+    };
     let _ = writeln!(
         md,
-        "- mpslab {} at revision {}; machine: {} ({} logical CPUs), threads: {:?}.",
+        "- mpslab {} at revision {}; machine: {} ({} logical CPUs), threads: {:?}{beside}.",
         rec0.mpslab_version,
         revs.join(", "),
         rec0.machine.cpu,
