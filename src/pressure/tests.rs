@@ -525,7 +525,7 @@ fn rate_sources_remember_the_last_pressure() {
     let (alpha, dt) = (1e-8, 1e-3);
     for (source, memory) in [
         (SourceTerm::Divergence(Divergence {}), true),
-        (SourceTerm::Hs(HigherOrder { ecs: false }), true),
+        (SourceTerm::Hs(HigherOrder::default()), true),
         (SourceTerm::default(), false),
     ] {
         let cfg = crate::config::variant::PressureConfig {

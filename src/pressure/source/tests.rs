@@ -187,7 +187,7 @@ fn error_compensating_source_is_dynamic_and_restoring() {
             n0,
             dt,
         };
-        SourceTerm::Hs(HigherOrder { ecs }).fill(&input, b);
+        SourceTerm::Hs(HigherOrder { ecs, gamma: 0.0 }).fill(&input, b);
     };
     fill(&zero, true, &mut b);
     assert!(b.iter().all(|&v| v == 0.0), "ECS at rest must vanish");
@@ -203,6 +203,27 @@ fn error_compensating_source_is_dynamic_and_restoring() {
         b.iter().all(|&v| v == 0.0),
         "HS alone reads only u*, here zero"
     );
+    // The number-density term restores the density at rest too, where ECS
+    // vanishes: γ (nᵏ − n⁰)/(n⁰ Δt²), with or without ECS.
+    let gamma = 0.02;
+    for ecs in [false, true] {
+        let input = SourceInput {
+            pairs: &p,
+            unknowns: &unk,
+            n: &compressed,
+            vel: &still,
+            start: StartOfStep {
+                n: &compressed,
+                rate: &zero,
+            },
+            n0,
+            dt,
+        };
+        SourceTerm::Hs(HigherOrder { ecs, gamma }).fill(&input, &mut b);
+        for &v in &b {
+            approx::assert_relative_eq!(v, gamma * e / (dt * dt), max_relative = 1e-12);
+        }
+    }
 }
 
 /// The effective sound speed uses the source's own density weight.
@@ -213,7 +234,10 @@ fn sound_speed_follows_the_source() {
         ..Default::default()
     };
     approx::assert_relative_eq!(cfg.sound_speed(1000.0), (0.2f64 / 1e-5).sqrt());
-    cfg.source = SourceTerm::Hs(HigherOrder { ecs: true });
+    cfg.source = SourceTerm::Hs(HigherOrder {
+        ecs: true,
+        gamma: 0.02,
+    });
     approx::assert_relative_eq!(cfg.sound_speed(1000.0), (1.0f64 / 1e-5).sqrt());
     cfg.source = SourceTerm::Mixed(Mixed { gamma: 0.01 });
     approx::assert_relative_eq!(cfg.sound_speed(1000.0), (0.01f64 / 1e-5).sqrt());
