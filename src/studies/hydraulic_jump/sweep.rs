@@ -511,53 +511,9 @@ pub fn compare(
     );
     let started = std::time::Instant::now();
     if jobs > 1 {
-        // Workers take the next run as they finish: the costliest first,
-        // so that the last to finish is a short one.
-        mine.sort_by(|a, b| cost(b).total_cmp(&cost(a)).then(a.index.cmp(&b.index)));
-        let threads_each = (rayon::current_num_threads() / jobs).max(1);
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        crate::studies::jobs::side_by_side(mine.len(), jobs, threads_each, |k| {
-            let t = std::time::Instant::now();
-            let outcome = run_spec_in(sweep, mine[k], false, None, jobs)?;
-            let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-            eprintln!(
-                "[{n}/{}] {}: {} ({:.1} s, {threads_each} thread(s), {jobs} side by side)",
-                mine.len(),
-                mine[k].id,
-                outcome.describe(),
-                t.elapsed().as_secs_f64()
-            );
-            Ok(())
-        })?;
+        run_side_by_side(sweep, &mut mine, jobs)?;
     } else {
-        // Wall seconds of the runs this call ran (not the skipped ones), for the ETA.
-        let mut ran: Vec<f64> = Vec::new();
-        for (k, spec) in mine.iter().enumerate() {
-            let t = std::time::Instant::now();
-            let after = mine.len() - k - 1;
-            let mean = (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
-            let place = crate::observe::SweepPlace {
-                index: k + 1,
-                total: mine.len(),
-                after_seconds: mean.map(|m| m * after as f64),
-            };
-            let outcome = run_spec_in(sweep, spec, progress, Some(place), 1)?;
-            if !matches!(outcome, SpecOutcome::Skipped) {
-                ran.push(t.elapsed().as_secs_f64());
-            }
-            let eta = match (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64) {
-                Some(m) if after > 0 => format!(", sweep ETA {:.0} s", m * after as f64),
-                _ => String::new(),
-            };
-            eprintln!(
-                "[{}/{}] {}: {} ({:.1} s){eta}",
-                k + 1,
-                mine.len(),
-                spec.id,
-                outcome.describe(),
-                t.elapsed().as_secs_f64()
-            );
-        }
+        run_one_after_another(sweep, &mine, progress)?;
     }
     eprintln!("shard done in {:.1} s", started.elapsed().as_secs_f64());
     if report {
@@ -568,6 +524,83 @@ pub fn compare(
             sweep.report.join("README.md").display()
         );
     }
+    Ok(())
+}
+
+/// Run `mine` in order, each on the whole pool, with per-run progress and
+/// the sweep's ETA from the runs done so far.
+fn run_one_after_another(
+    sweep: &SweepConfig,
+    mine: &[&RunSpec],
+    progress: bool,
+) -> Result<(), StudyError> {
+    // Wall seconds of the runs this call ran (not the skipped ones), for the ETA.
+    let mut ran: Vec<f64> = Vec::new();
+    for (k, spec) in mine.iter().enumerate() {
+        let t = std::time::Instant::now();
+        let after = mine.len() - k - 1;
+        let mean = (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
+        let place = crate::observe::SweepPlace {
+            index: k + 1,
+            total: mine.len(),
+            after_seconds: mean.map(|m| m * after as f64),
+        };
+        let outcome = run_spec_in(sweep, spec, progress, Some(place), 1)?;
+        if !matches!(outcome, SpecOutcome::Skipped) {
+            ran.push(t.elapsed().as_secs_f64());
+        }
+        let eta = match (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64) {
+            Some(m) if after > 0 => format!(", sweep ETA {:.0} s", m * after as f64),
+            _ => String::new(),
+        };
+        eprintln!(
+            "[{}/{}] {}: {} ({:.1} s){eta}",
+            k + 1,
+            mine.len(),
+            spec.id,
+            outcome.describe(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// Run `mine` `jobs` at a time, each on its own pool, the costliest first;
+/// a line per finished run with the sweep's ETA at the rate runs have
+/// finished so far (no per-run progress bars, which would interleave).
+fn run_side_by_side(
+    sweep: &SweepConfig,
+    mine: &mut [&RunSpec],
+    jobs: usize,
+) -> Result<(), StudyError> {
+    // Workers take the next run as they finish: the costliest first, so
+    // that the last to finish is a short one.
+    mine.sort_by(|a, b| cost(b).total_cmp(&cost(a)).then(a.index.cmp(&b.index)));
+    let mine: &[&RunSpec] = mine;
+    let threads_each = (rayon::current_num_threads() / jobs).max(1);
+    let started = std::time::Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    crate::studies::jobs::side_by_side(mine.len(), jobs, threads_each, |k| {
+        let t = std::time::Instant::now();
+        let outcome = run_spec_in(sweep, mine[k], false, None, jobs)?;
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        let left = mine.len() - n;
+        let eta = match left {
+            0 => String::new(),
+            _ => format!(
+                ", sweep ETA {:.0} s",
+                started.elapsed().as_secs_f64() / n as f64 * left as f64
+            ),
+        };
+        eprintln!(
+            "[{n}/{}] {}: {} ({:.1} s, {threads_each} thread(s), {jobs} side by side){eta}",
+            mine.len(),
+            mine[k].id,
+            outcome.describe(),
+            t.elapsed().as_secs_f64()
+        );
+        Ok(())
+    })?;
     Ok(())
 }
 
