@@ -161,7 +161,8 @@ fn divergence_and_mixed_sources_on_a_linear_field() {
 
 /// ECS: zero at rest whatever the density error (its coefficients are
 /// dynamic), and with a rate it adds |e|·rate + |rate|·e (Khayyer & Gotoh
-/// 2011), both terms pushing the density back to n⁰.
+/// 2011), both terms pushing the density back to n⁰; HS's number-density
+/// term γ does so at rest too.
 #[test]
 fn error_compensating_source_is_dynamic_and_restoring() {
     let pos = lattice(0.0);
@@ -174,7 +175,7 @@ fn error_compensating_source_is_dynamic_and_restoring() {
     let compressed = vec![n0 * 1.02; np];
     let (zero, rising) = (vec![0.0; np], vec![50.0; np]);
     let mut b = vec![0.0; np];
-    let fill = |rate: &[f64], ecs: bool, b: &mut [f64]| {
+    let fill = |rate: &[f64], ecs: bool, gamma: f64, b: &mut [f64]| {
         let input = SourceInput {
             pairs: &p,
             unknowns: &unk,
@@ -187,18 +188,18 @@ fn error_compensating_source_is_dynamic_and_restoring() {
             n0,
             dt,
         };
-        SourceTerm::Hs(HigherOrder { ecs, gamma: 0.0 }).fill(&input, b);
+        SourceTerm::Hs(HigherOrder { ecs, gamma }).fill(&input, b);
     };
-    fill(&zero, true, &mut b);
+    fill(&zero, true, 0.0, &mut b);
     assert!(b.iter().all(|&v| v == 0.0), "ECS at rest must vanish");
-    fill(&rising, true, &mut b);
+    fill(&rising, true, 0.0, &mut b);
     let e: f64 = 0.02;
     let want = (e.abs() * 50.0 + 50.0 * e) / (n0 * dt);
     for &v in &b {
         approx::assert_relative_eq!(v, want, max_relative = 1e-12);
         assert!(v > 0.0);
     }
-    fill(&rising, false, &mut b);
+    fill(&rising, false, 0.0, &mut b);
     assert!(
         b.iter().all(|&v| v == 0.0),
         "HS alone reads only u*, here zero"
@@ -207,19 +208,7 @@ fn error_compensating_source_is_dynamic_and_restoring() {
     // vanishes: γ (nᵏ − n⁰)/(n⁰ Δt²), with or without ECS.
     let gamma = 0.02;
     for ecs in [false, true] {
-        let input = SourceInput {
-            pairs: &p,
-            unknowns: &unk,
-            n: &compressed,
-            vel: &still,
-            start: StartOfStep {
-                n: &compressed,
-                rate: &zero,
-            },
-            n0,
-            dt,
-        };
-        SourceTerm::Hs(HigherOrder { ecs, gamma }).fill(&input, &mut b);
+        fill(&zero, ecs, gamma, &mut b);
         for &v in &b {
             approx::assert_relative_eq!(v, gamma * e / (dt * dt), max_relative = 1e-12);
         }
