@@ -417,7 +417,7 @@ pub fn bore_command(
     ensemble: u32,
     jobs: usize,
 ) -> Result<ExitCode, CliError> {
-    use crate::studies::spread::{members, Spread};
+    use crate::studies::spread::{member_overrides, members, Spread};
     if !(l0 > 0.0) {
         return Err(CliError::Usage("--l0 must be positive".into()));
     }
@@ -435,21 +435,10 @@ pub fn bore_command(
         .flat_map(|v| seeds.iter().map(move |&m| (v, m)))
         .collect();
     let jobs = jobs.clamp(1, tasks.len().max(1));
-    let threads_each = (rayon::current_num_threads() / jobs).max(1);
+    let threads_each = crate::studies::jobs::threads_each(rayon::current_num_threads(), jobs);
     let runs = crate::studies::jobs::side_by_side(tasks.len(), jobs, threads_each, |k| {
         let (v, member) = tasks[k];
-        let sets: Vec<String> = member
-            .map(|m| {
-                vec![
-                    format!("perturbation.seed={m}"),
-                    format!(
-                        "perturbation.amplitude={}",
-                        crate::studies::spread::PERTURBATION
-                    ),
-                ]
-            })
-            .unwrap_or_default();
-        let b = crate::studies::validation::bore(&vs[v], ratio, l0, &sets)?;
+        let b = crate::studies::validation::bore(&vs[v], ratio, l0, &member_overrides(member))?;
         eprintln!(
             "{} member {}: S {:+.2} %, hm {:+.2} %, um {:+.2} % ({:.0} s{})",
             vs[v].name,
@@ -481,15 +470,9 @@ pub fn bore_command(
             .collect();
         let done: Vec<&&crate::studies::validation::Bore> =
             mine.iter().filter(|b| b.run.diverged.is_none()).collect();
-        let exact_s = done.first().map_or(f64::NAN, |b| b.exact.1);
         let of = |f: &dyn Fn(&crate::studies::validation::Bore) -> f64| {
             Spread::of(done.iter().map(|b| f(b)))
         };
-        let s_q = of(&|b| {
-            let h1 = b.ratio * b.h0;
-            let m = &b.measured;
-            (m.depth * m.velocity / (m.depth - h1) - exact_s) / exact_s
-        });
         println!(
             "| {} | {} | {} of {} | {} | {} | {} | {} | {:.0} |",
             variant.name,
@@ -498,7 +481,7 @@ pub fn bore_command(
             mine.len(),
             of(&|b| b.errors.0).cell_percent(),
             of(&|b| b.errors.1).cell_percent(),
-            s_q.cell_percent(),
+            of(&|b| b.mass_flux_speed_error()).cell_percent(),
             of(&|b| b.errors.2).cell_percent(),
             Spread::of(mine.iter().map(|b| b.run.wall_seconds)).mean,
         );

@@ -8,6 +8,11 @@ use super::StudyError;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+/// Threads of each of `jobs` runs side by side sharing `threads`.
+pub fn threads_each(threads: usize, jobs: usize) -> usize {
+    (threads / jobs.max(1)).max(1)
+}
+
 /// Call `work(k)` for k in 0..count, `jobs` at a time, each inside a rayon
 /// pool of `threads_each` threads; workers take the next k as they finish,
 /// so list the longest first. Returns the results in k order, or the

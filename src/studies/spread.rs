@@ -19,6 +19,19 @@ pub fn members(n: u32) -> Vec<Option<u32>> {
     }
 }
 
+/// The scene overrides (without the `scene.` prefix) that make `member`
+/// of an ensemble: its seed and [`PERTURBATION`]; none for the unperturbed run.
+pub fn member_overrides(member: Option<u32>) -> Vec<String> {
+    member
+        .map(|m| {
+            vec![
+                format!("perturbation.seed={m}"),
+                format!("perturbation.amplitude={PERTURBATION}"),
+            ]
+        })
+        .unwrap_or_default()
+}
+
 /// Mean, sample standard deviation, range and count of the finite values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spread {

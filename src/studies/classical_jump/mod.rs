@@ -394,10 +394,7 @@ pub fn classical_jump(
         format!("l0={l0}"),
         format!("end_time={end}"),
     ];
-    if let Some(seed) = member {
-        all.push(format!("perturbation.seed={seed}"));
-        all.push(format!("perturbation.amplitude={PERTURBATION}"));
-    }
+    all.extend(crate::studies::spread::member_overrides(member));
     all.extend(sets.iter().cloned());
     let scene = build("classical_jump", &all)?;
     let GeometryConfig::ClassicalJump(g) = &scene.config.geometry else {

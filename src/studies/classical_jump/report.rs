@@ -115,7 +115,7 @@ pub struct Execution {
 impl Execution {
     /// Threads of each side-by-side run's pool.
     pub fn threads_each(&self) -> usize {
-        (self.threads / self.jobs.max(1)).max(1)
+        crate::studies::jobs::threads_each(self.threads, self.jobs)
     }
 }
 

@@ -577,7 +577,7 @@ fn run_side_by_side(
     // that the last to finish is a short one.
     mine.sort_by(|a, b| cost(b).total_cmp(&cost(a)).then(a.index.cmp(&b.index)));
     let mine: &[&RunSpec] = mine;
-    let threads_each = (rayon::current_num_threads() / jobs).max(1);
+    let threads_each = crate::studies::jobs::threads_each(rayon::current_num_threads(), jobs);
     let started = std::time::Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
     crate::studies::jobs::side_by_side(mine.len(), jobs, threads_each, |k| {

@@ -214,6 +214,17 @@ pub fn bore(
     })
 }
 
+impl Bore {
+    /// Relative error of the speed that mass conservation across the bore
+    /// gives from the measured state behind it, S_q = hm·um / (hm − h1),
+    /// against Stoker's S: a check of the front's measured speed.
+    pub fn mass_flux_speed_error(&self) -> Real {
+        let (h1, m) = (self.ratio * self.h0, &self.measured);
+        let s_q = m.depth * m.velocity / (m.depth - h1);
+        (s_q - self.exact.1) / self.exact.1
+    }
+}
+
 /// The worst of the three relative errors.
 fn worst(b: &Bore) -> Real {
     let e = b.errors;
