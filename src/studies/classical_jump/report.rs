@@ -140,13 +140,16 @@ struct CachedRun {
 }
 
 /// One run of the plan: a row and a member, where it is kept and the
-/// settings a kept run must have been made with.
+/// settings a kept run must have been made with. The kept file's key is
+/// the resolved variant serialised, a blank line, then `rest` (scene text,
+/// overrides, case, member).
 struct Task {
     row: usize,
     member: Option<u32>,
     name: String,
     file: Option<PathBuf>,
     key: String,
+    rest: String,
 }
 
 fn stem(row: &PlanRow) -> String {
@@ -190,15 +193,17 @@ fn tasks(
                 Some(m) => format!("{}_e{m}", stem(row)),
                 None => stem(row),
             };
+            let rest = format!(
+                "{scene_text}\n{overrides}froude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
+                row.froude, row.y1_over_l0
+            );
             tasks.push(Task {
                 row: k,
                 member,
                 file: cache.map(|d| d.join(format!("{name}.toml"))),
                 name,
-                key: format!(
-                    "{variant}\n{scene_text}\n{overrides}froude = {}\ny1_over_l0 = {}\npasses = {passes}\nmember = {member:?}\n",
-                    row.froude, row.y1_over_l0
-                ),
+                key: format!("{variant}\n{rest}"),
+                rest,
             });
         }
     }
@@ -208,11 +213,25 @@ fn tasks(
 }
 
 /// The kept run of a task, if its file holds one with the task's settings.
-fn kept(task: &Task) -> Option<CachedRun> {
+fn kept(task: &Task, variant: &VariantConfig) -> Option<CachedRun> {
     let text = std::fs::read_to_string(task.file.as_ref()?).ok()?;
     toml::from_str::<CachedRun>(&text)
         .ok()
-        .filter(|c| c.key == task.key)
+        .filter(|c| same_settings(&c.key, task, variant))
+}
+
+/// Whether a kept run's key names the task's settings. The variant is
+/// compared as resolved settings, not as text (as the hydraulic-jump sweep
+/// compares its run records): a key written before a new defaulted
+/// parameter existed reads back with that default, so adding a parameter
+/// to an axis keeps the runs it does not change, while any setting that
+/// differs still makes the run again.
+fn same_settings(kept_key: &str, task: &Task, variant: &VariantConfig) -> bool {
+    kept_key
+        .strip_suffix(task.rest.as_str())
+        .and_then(|v| v.strip_suffix('\n'))
+        .and_then(|v| toml::from_str::<VariantConfig>(v).ok())
+        .is_some_and(|v| &v == variant)
 }
 
 /// Keep a finished run in the task's file.
@@ -246,7 +265,7 @@ fn run_all(
     let done = side_by_side(total, exec.jobs, per_job, |k| {
         let t = &tasks[k];
         let tag = format!("[{}/{total}] {}", k + 1, t.name);
-        if let Some(c) = kept(t) {
+        if let Some(c) = kept(t, &variants[t.row]) {
             log(&format!(
                 "{tag}: kept from its file (revision {})",
                 c.revision
@@ -814,6 +833,41 @@ mod tests {
                 r
             })
             .collect()
+    }
+
+    /// A kept run made before a defaulted parameter existed (its key lacks
+    /// the line) is taken back; one with any setting changed is not.
+    #[test]
+    fn kept_runs_match_on_resolved_settings_not_on_text() {
+        let mut hs = config::load_variant(Path::new("variants/hs_symmetric_gc.toml"), &[]).unwrap();
+        let text = toml::to_string(&hs).unwrap();
+        let rest = "scene\nfroude = 2\nmember = Some(1)\n".to_string();
+        let task = Task {
+            row: 0,
+            member: Some(1),
+            name: "hs".into(),
+            file: None,
+            key: format!("{text}\n{rest}"),
+            rest: rest.clone(),
+        };
+        assert!(same_settings(&task.key, &task, &hs));
+        // The same settings written without the defaulted `gamma = 0.0`.
+        let old: String = text
+            .lines()
+            .filter(|l| !l.starts_with("gamma"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(old, text, "the source table has a gamma line to drop");
+        assert!(same_settings(&format!("{old}\n{rest}"), &task, &hs));
+        // Another case, or another setting, is another run.
+        assert!(!same_settings(
+            &format!("{text}\nscene\nfroude = 4\nmember = Some(1)\n"),
+            &task,
+            &hs
+        ));
+        let key = task.key.clone();
+        hs.pressure.compressibility *= 2.0;
+        assert!(!same_settings(&key, &task, &hs));
     }
 
     #[test]
