@@ -53,14 +53,17 @@ pub fn plan(quick: bool, ensemble: u32) -> Plan {
     // Fr1 = 2 and 4 at y1/l0 = 5 for `fast`, `fast_symmetric` and the two
     // modern variants (issue 12: `hs_symmetric_gc`, the most accurate in
     // still water, and `khayyer_gotoh`; `tanaka_masunaga` diverges in still
-    // water), and the resolution study (to the issue's y1/l0 = 20) at Fr1 = 2
-    // for `fast`.
+    // water), Fr1 = 6 for `fast`, and the resolution study (to the issue's
+    // y1/l0 = 20) at Fr1 = 2 for `fast`.
     let mut p = Plan::new();
     for v in MODERN_AND_FIRST_GENERATION {
         for fr in [2.0, 4.0] {
             p.push(row(v, fr, 5.0, ensemble));
         }
     }
+    // Fr1 = 6 for `fast` alone (about 15 minutes a member on one thread
+    // beside another).
+    p.push(row("fast", 6.0, 5.0, ensemble));
     p.push(row("fast", 2.0, 10.0, ensemble));
     p.push(row("fast", 2.0, 20.0, ensemble.min(FINEST_MEMBERS)));
     p
@@ -795,8 +798,8 @@ not a result. *Which differences count* lists those that exceed it.\n\
 - **The start is violent.** The conjugate step has a vertical face y2* − y1 high; it collapses upstream \
 over the incoming stream as a plunging tongue before the roller forms, so the toe first runs upstream \
 (the figure of the toe), and the measurement uses only the second half of the run.\n\
-- **Missing from this report**, with the reason: Fr1 = 6 and 8 (10 and about 30 minutes each at y1/l0 = 5; \
-`mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
+- **Missing from this report**, with the reason: Fr1 = 6 for every variant but `fast`, and Fr1 = 8 \
+(about 15 and 30 minutes a run at y1/l0 = 5; `mpslab classical-jump` runs any plan, see `report::plan`), and y1/l0 = 20, the issue's resolution for its \
 targets, beyond Fr1 = 2 (Fr1 = 8 there is about 3·10⁵ particles for 1.4·10⁵ steps, days on 2 cores), \
 more than three members at y1/l0 = 20 (one member takes about 17 minutes on 2 threads), every variant \
 but `fast` beyond y1/l0 = 5 (see the resolutions run below), and `tanaka_masunaga`, \

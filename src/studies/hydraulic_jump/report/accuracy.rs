@@ -165,7 +165,14 @@ pub(super) fn combinations(ctx: &Ctx) -> Vec<Combination> {
                     ((rx.0, ry.0), wall)
                 })
                 .collect();
+            let mut made = gs.iter().flat_map(|g| &g.runs).map(|&k| {
+                let r = &ctx.runs[k].record;
+                (r.threads, r.side_by_side)
+            });
+            let first = made.next();
+            let made = first.filter(|f| made.all(|m| m == *f));
             Combination {
+                made,
                 variant: v,
                 l0: l0u as Real / 1e6,
                 constant_head: ch,

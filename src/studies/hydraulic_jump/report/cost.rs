@@ -105,13 +105,15 @@ pub(super) fn cost(ctx: &Ctx, doc: &mut Doc) {
 
 /// `a` is clearly better than `b` in at least one of time, x1 error and y2
 /// error, and clearly worse in none: every difference counted exceeds the
-/// members' spread.
+/// members' spread. Wall times count only between combinations whose runs
+/// were all made the same way (threads, runs side by side): a run on one
+/// thread beside another is slower than the same run alone on two.
 fn dominates(a: &Combination, b: &Combination) -> bool {
-    let pairs = [
-        (&a.wall_seconds, &b.wall_seconds),
-        (&a.rms_x1, &b.rms_x1),
-        (&a.rms_y2, &b.rms_y2),
-    ];
+    let alike = a.made.is_some() && a.made == b.made;
+    let mut pairs = vec![(&a.rms_x1, &b.rms_x1), (&a.rms_y2, &b.rms_y2)];
+    if alike {
+        pairs.push((&a.wall_seconds, &b.wall_seconds));
+    }
     pairs.iter().any(|(x, y)| x.clearly_below(y)) && !pairs.iter().any(|(x, y)| y.clearly_below(x))
 }
 
@@ -140,11 +142,21 @@ pub(super) fn pareto(
     }
     front_figures(ctx, doc, combos, &full)?;
     let md = &mut doc.md;
+    let mut ways: Vec<Option<(usize, usize)>> = full.iter().map(|&i| combos[i].made).collect();
+    ways.sort();
+    ways.dedup();
+    let alike = if ways.len() > 1 {
+        " Wall times are compared only between combinations whose runs were all made the same way (threads, \
+         runs side by side), since a run on one thread beside another is slower than the same run alone; \
+         between the others only the errors count."
+    } else {
+        ""
+    };
     let _ = writeln!(
         md,
         "\n\nA combination is dominated when another is clearly better in at least one of wall time, x1 error and y2 \
          error and clearly worse in none, *clearly* meaning that the means differ by more than the two standard \
-         deviations together ({}).\n",
+         deviations together ({}).{alike}\n",
         if ctx.members > 1 {
             "over the ensembles' members; a combination of one run has no known spread, so it is never called \
              clearly better or worse than another"
@@ -281,4 +293,43 @@ fn front_figures(
         let _ = write!(md, "![cost against {q} error]({file}) ");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn combination(wall: [Real; 3], x1: [Real; 3], made: Option<(usize, usize)>) -> Combination {
+        Combination {
+            variant: "v".into(),
+            l0: 0.2,
+            constant_head: false,
+            cases: vec![10.0],
+            diverged: Vec::new(),
+            members: 3,
+            wall_seconds: Spread::of(wall),
+            made,
+            rms_x1: Spread::of(x1),
+            rms_y2: Spread::of([0.5, 0.51, 0.49]),
+            dominated_by: Vec::new(),
+        }
+    }
+
+    /// Faster beyond the spread at equal errors dominates only when both
+    /// combinations' runs were made the same way; a clearly smaller error
+    /// counts whatever the runs' threads.
+    #[test]
+    fn wall_times_compare_only_between_runs_made_alike() {
+        let x1 = [18.0, 18.5, 17.5];
+        let alone = Some((2, 1));
+        let fast = combination([100.0, 102.0, 98.0], x1, alone);
+        let slow = combination([200.0, 204.0, 196.0], x1, alone);
+        assert!(dominates(&fast, &slow) && !dominates(&slow, &fast));
+        let beside = combination([200.0, 204.0, 196.0], x1, Some((1, 2)));
+        assert!(!dominates(&fast, &beside) && !dominates(&beside, &fast));
+        let mixed = combination([200.0, 204.0, 196.0], x1, None);
+        assert!(!dominates(&fast, &mixed));
+        let accurate = combination([200.0, 204.0, 196.0], [10.0, 10.5, 9.5], Some((1, 2)));
+        assert!(dominates(&accurate, &fast) && !dominates(&fast, &accurate));
+    }
 }

@@ -36,6 +36,10 @@ pub struct Combination {
     pub members: usize,
     /// Total wall time of one member's cases.
     pub wall_seconds: Spread,
+    /// How its runs were made, (threads, runs side by side), when every run
+    /// was made the same way: wall times compare only between
+    /// combinations made alike.
+    pub made: Option<(usize, usize)>,
     /// RMS Δx1 (m) and relative Δy2 against the experiment, all cases pooled, per member.
     pub rms_x1: Spread,
     pub rms_y2: Spread,
