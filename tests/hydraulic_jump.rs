@@ -373,7 +373,7 @@ fn report_renders_from_stored_results() {
     assert!(
         results
             .lines()
-            .any(|l| l.starts_with("rms,fast,32,0.5,false,,exp,NaN,dx1_m,0")),
+            .any(|l| l.starts_with("rms,fast,32,0.5,0.2,false,,exp,NaN,dx1_m,0")),
         "{}",
         &results[..400.min(results.len())]
     );
@@ -426,9 +426,9 @@ fn an_ensemble_runs_seeded_members_and_reports_their_spread() {
 }
 
 /// Guards the Courant axis: each number is its own run and its own
-/// combination in the report (named with its C), a larger C takes fewer
-/// steps over the same simulated time, and the variant table lists the
-/// shared variant once.
+/// combination in the report (named with its C, and in its own column of
+/// results.csv), a larger C takes fewer steps over the same simulated time,
+/// and the variant table lists the shared variant once.
 #[test]
 fn a_courant_axis_gives_one_combination_per_number() {
     let dir = tmp("courant");
@@ -456,6 +456,20 @@ fn a_courant_axis_gives_one_combination_per_number() {
     let s = mpslab::studies::hydraulic_jump::report::render(&sweep.out, &sweep.report).unwrap();
     let labels: Vec<String> = s.combinations.iter().map(|c| c.label()).collect();
     assert_eq!(labels, ["fast C=0.1 l0=0.5", "fast C=0.3 l0=0.5"]);
+    // The tidy CSV keeps the two axes apart: the variant's name, and the
+    // Courant number in its own column.
+    let csv = std::fs::read_to_string(sweep.report.join("results.csv")).unwrap();
+    for c in ["0.1", "0.3"] {
+        assert!(
+            csv.lines()
+                .any(|l| l.starts_with(&format!("rms,fast,10,0.5,{c},false,"))),
+            "no rms row of fast at C = {c}"
+        );
+    }
+    assert!(
+        !csv.contains("C="),
+        "a Courant number in the variant column"
+    );
     let md = std::fs::read_to_string(sweep.report.join("README.md")).unwrap();
     assert!(
         md.contains("| setting | fast |\n"),

@@ -78,7 +78,8 @@ pub struct Summary {
 pub(super) struct Csv(String);
 
 /// The header of `results.csv`.
-const CSV_HEADER: &str = "section,variant,h0,l0,constant_head,member,source,t,quantity,value\n";
+const CSV_HEADER: &str =
+    "section,variant,h0,l0,courant,constant_head,member,source,t,quantity,value\n";
 
 impl Csv {
     pub(super) fn row(
@@ -90,25 +91,28 @@ impl Csv {
         quantity: &str,
         value: Real,
     ) {
-        let (v, h, l, ch, m) = match r {
+        // The variant file's own name, and the Courant number in its own
+        // column (empty for a fixed step), though labels and figures name
+        // a combination "variant C=…" when the runs differ in it.
+        let (v, h, l, c, ch, m) = match r {
             Some(r) => (
-                r.variant.as_str(),
+                r.record.variant.name.as_str(),
                 r.h0.to_string(),
                 r.l0.to_string(),
+                r.record
+                    .scene
+                    .time_step
+                    .courant()
+                    .map(|c| c.to_string())
+                    .unwrap_or_default(),
                 r.constant_head.to_string(),
                 r.member.map(|m| m.to_string()).unwrap_or_default(),
             ),
-            None => (
-                "",
-                String::new(),
-                String::new(),
-                String::new(),
-                String::new(),
-            ),
+            None => Default::default(),
         };
         let _ = writeln!(
             self.0,
-            "{section},{v},{h},{l},{ch},{m},{source},{t},{quantity},{value}"
+            "{section},{v},{h},{l},{c},{ch},{m},{source},{t},{quantity},{value}"
         );
     }
 }
@@ -292,7 +296,7 @@ pub fn render(runs_dir: &Path, out: &Path) -> Result<Summary, ReportError> {
         csv,
         mut files,
     } = doc;
-    let _ = writeln!(md, "All numbers of this report are in [results.csv](results.csv) (tidy: section, variant, h0, l0, reading, member, source, t, quantity, value).");
+    let _ = writeln!(md, "All numbers of this report are in [results.csv](results.csv) (tidy: section, variant, h0, l0, courant, constant_head, member, source, t, quantity, value; courant is empty for a fixed step).");
     crate::report::write(out, "README.md", &md)?;
     crate::report::write(out, "results.csv", &csv.0)?;
     files.push("README.md".into());
