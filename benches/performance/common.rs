@@ -108,6 +108,9 @@ pub struct StepCost {
     pub iterations: f64,
     /// Pressure unknowns of the last timed step.
     pub unknowns: usize,
+    /// Dirichlet (free-surface) rows per timed step, mean: a detector that
+    /// marks more of them leaves fewer unknowns and a cheaper solve.
+    pub dirichlet: f64,
 }
 
 /// Time `steps` steps of `v` from the state `ck`, on `pool`. Err when the
@@ -130,13 +133,14 @@ pub fn time_sim(sim: &mut Simulation, warmup: usize, steps: usize) -> Result<Ste
     }
     sim.timers = Default::default();
     let mut ms = Vec::with_capacity(steps);
-    let (mut it, mut unknowns) = (0.0, 0);
+    let (mut it, mut unknowns, mut dirichlet) = (0.0, 0, 0.0);
     for _ in 0..steps {
         let t = Instant::now();
         let r = sim.step().map_err(|e| e.to_string())?;
         ms.push(1e3 * t.elapsed().as_secs_f64());
         it += r.pressure.solve.iterations as f64;
         unknowns = r.pressure.solve.n;
+        dirichlet += r.pressure.system.dirichlet as f64;
     }
     Ok(StepCost {
         median_ms: median(ms),
@@ -148,6 +152,7 @@ pub fn time_sim(sim: &mut Simulation, warmup: usize, steps: usize) -> Result<Ste
             .collect(),
         iterations: it / steps as f64,
         unknowns,
+        dirichlet: dirichlet / steps as f64,
     })
 }
 

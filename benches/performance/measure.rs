@@ -17,8 +17,9 @@ pub fn measure() {
     let mut stages_csv = String::from("l0,particles,stage,ms\n");
     let mut solvers_csv =
         String::from("l0,particles,unknowns,nnz,solver,setup_ms,solve_ms,iterations\n");
-    let mut steps_csv =
-        String::from("l0,particles,variant,threads,median_ms,pressure_iterations,stage_ms\n");
+    let mut steps_csv = String::from(
+        "l0,particles,variant,threads,median_ms,pressure_iterations,stage_ms,dirichlet_rows\n",
+    );
     for &l0 in &SIZES {
         eprintln!("size l0 = {l0}");
         let built = Scene::build(&scene(18.0, l0)).unwrap();
@@ -120,18 +121,19 @@ fn options(two: &rayon::ThreadPool, built: &Scene, ck: &mpslab::io::checkpoint::
         .map(|(label, name, sets)| (*label, variant(name, sets), two))
         .collect();
     let results = interleaved(&runs, built, ck, 5, 30);
-    let mut csv = String::from("option,variant,overrides,threads,particles,median_ms,ratio_to_fast,pressure_iterations,solve_ms,revision\n");
+    let mut csv = String::from("option,variant,overrides,threads,particles,median_ms,ratio_to_fast,pressure_iterations,solve_ms,revision,dirichlet_rows\n");
     for (k, (label, name, sets)) in configs.iter().enumerate() {
         let c = summarise(&results, k);
         let _ = writeln!(
             csv,
-            "{label},{name},{},2,{n},{:.3},{:.3},{:.1},{:.3},{}",
+            "{label},{name},{},2,{n},{:.3},{:.3},{:.1},{:.3},{},{:.0}",
             overrides_cell(sets),
             c.ms,
             c.ratio,
             c.iterations,
             c.solve_ms,
-            mpslab::run::record::GIT_REVISION
+            mpslab::run::record::GIT_REVISION,
+            c.dirichlet
         );
     }
     write("options.csv", &csv);
@@ -287,17 +289,18 @@ fn steps(
                         .collect();
                     let _ = writeln!(
                         csv,
-                        "{l0},{n},{name},{threads},{:.3},{:.1},{}",
+                        "{l0},{n},{name},{threads},{:.3},{:.1},{},{:.0}",
                         c.median_ms,
                         c.iterations,
-                        st.join(";")
+                        st.join(";"),
+                        c.dirichlet
                     );
                 }
                 Err(e) => {
                     eprintln!("    diverged: {e}");
                     let _ = writeln!(
                         csv,
-                        "{l0},{n},{name},{threads},NaN,NaN,diverged from the shared state"
+                        "{l0},{n},{name},{threads},NaN,NaN,diverged from the shared state,NaN"
                     );
                 }
             }
@@ -370,18 +373,19 @@ fn ablation(
         })
         .collect();
     let results = interleaved(&runs, built, ck, 5, 30);
-    let mut ab = String::from("configuration,variant,overrides,threads,particles,median_ms,ratio_to_shipped,pressure_iterations,solve_ms,step_stage_sum_ms\n");
+    let mut ab = String::from("configuration,variant,overrides,threads,particles,median_ms,ratio_to_shipped,pressure_iterations,solve_ms,step_stage_sum_ms,dirichlet_rows\n");
     for (k, (label, name, sets, threads)) in configs.iter().enumerate() {
         let c = summarise(&results, k);
         let _ = writeln!(
             ab,
-            "{label},{name},{},{threads},{n},{:.3},{:.3},{:.1},{:.3},{:.3}",
+            "{label},{name},{},{threads},{n},{:.3},{:.3},{:.1},{:.3},{:.3},{:.0}",
             overrides_cell(sets),
             c.ms,
             c.ratio,
             c.iterations,
             c.solve_ms,
-            c.stage_sum_ms
+            c.stage_sum_ms,
+            c.dirichlet
         );
     }
     write("ablation.csv", &ab);
@@ -408,6 +412,7 @@ fn interleaved(
                     stages: Vec::new(),
                     iterations: f64::NAN,
                     unknowns: 0,
+                    dirichlet: f64::NAN,
                 }
             }));
         }
@@ -424,6 +429,8 @@ struct Summary {
     iterations: f64,
     solve_ms: f64,
     stage_sum_ms: f64,
+    /// Dirichlet rows per step, mean over rounds.
+    dirichlet: f64,
 }
 
 fn summarise(results: &[Vec<StepCost>], k: usize) -> Summary {
@@ -444,6 +451,7 @@ fn summarise(results: &[Vec<StepCost>], k: usize) -> Summary {
                 .map_or(0.0, |x| x.1)
         }),
         stage_sum_ms: mean(&|c| c.stages.iter().map(|x| x.1).sum::<f64>()),
+        dirichlet: mean(&|c| c.dirichlet),
     }
 }
 

@@ -364,11 +364,11 @@ fn ablation(md: &mut String, d: &Data) {
          Optimisations that are no longer switches (the fused CSR assembly, the allocation-free step, \
          the IC(0) cut into parallel ranges) are timed as stages below.\n"
     );
-    let _ = writeln!(md, "| configuration | overrides | c (m/s) | threads | median step (ms) | × shipped | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| configuration | overrides | c (m/s) | threads | median step (ms) | × shipped | pressure iterations | solve (ms) | Dirichlet rows |\n|---|---|---|---|---|---|---|---|---|");
     for r in ab.iter() {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} |",
+            "| {} | {} | {} | {} | {:.1} | {:.2} | {:.1} | {:.1} | {} |",
             r[0],
             if r[2].is_empty() {
                 "–".into()
@@ -380,9 +380,19 @@ fn ablation(md: &mut String, d: &Data) {
             f(&r[5]),
             f(&r[6]),
             f(&r[7]),
-            f(&r[8])
+            f(&r[8]),
+            dirichlet_cell(r, 10)
         );
     }
+}
+
+/// A row's Dirichlet-row count from column `k` ("–" in a CSV measured
+/// before the column existed).
+fn dirichlet_cell(r: &[String], k: usize) -> String {
+    r.get(k)
+        .map(|v| f(v))
+        .filter(|v| v.is_finite())
+        .map_or("–".to_string(), |v| format!("{v:.0}"))
 }
 
 /// The effective sound speed √(γ/(ρα)) of a CSV row's variant with its
@@ -419,11 +429,11 @@ fn options(md: &mut String) {
          Measured at revision {rev} (`MPSLAB_PERF=options cargo bench --bench performance`).\n",
         rows.first().map_or("?".to_string(), |r| r[4].clone())
     );
-    let _ = writeln!(md, "| option | overrides | c (m/s) | median step (ms) | × fast | pressure iterations | solve (ms) |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| option | overrides | c (m/s) | median step (ms) | × fast | pressure iterations | solve (ms) | Dirichlet rows |\n|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             r[0],
             if r[2].is_empty() {
                 "–".into()
@@ -434,7 +444,8 @@ fn options(md: &mut String) {
             f(&r[5]),
             f(&r[6]),
             f(&r[7]),
-            f(&r[8])
+            f(&r[8]),
+            dirichlet_cell(r, 10)
         );
     }
 }
@@ -637,7 +648,12 @@ fn steps(md: &mut String, d: &Data, s: &Sizes) {
             .iter()
             .map(|r| {
                 if f(&r[4]).is_finite() {
-                    format!("{:.1} ms ({} it.)", f(&r[4]), r[5])
+                    let rows = dirichlet_cell(r, 7);
+                    if rows == "–" {
+                        format!("{:.1} ms ({} it.)", f(&r[4]), r[5])
+                    } else {
+                        format!("{:.1} ms ({} it., {rows} Dirichlet rows)", f(&r[4]), r[5])
+                    }
                 } else {
                     "diverged¹".into()
                 }
