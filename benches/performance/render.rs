@@ -386,13 +386,15 @@ fn ablation(md: &mut String, d: &Data) {
     }
 }
 
-/// A row's Dirichlet-row count from column `k` ("–" in a CSV measured
-/// before the column existed).
+/// A row's Dirichlet-row count from column `k`; None in a CSV measured
+/// before the column existed.
+fn dirichlet_of(r: &[String], k: usize) -> Option<f64> {
+    r.get(k).map(|v| f(v)).filter(|v| v.is_finite())
+}
+
+/// [`dirichlet_of`] as a table cell ("–" when unknown).
 fn dirichlet_cell(r: &[String], k: usize) -> String {
-    r.get(k)
-        .map(|v| f(v))
-        .filter(|v| v.is_finite())
-        .map_or("–".to_string(), |v| format!("{v:.0}"))
+    dirichlet_of(r, k).map_or("–".to_string(), |v| format!("{v:.0}"))
 }
 
 /// The effective sound speed √(γ/(ρα)) of a CSV row's variant with its
@@ -648,12 +650,10 @@ fn steps(md: &mut String, d: &Data, s: &Sizes) {
             .iter()
             .map(|r| {
                 if f(&r[4]).is_finite() {
-                    let rows = dirichlet_cell(r, 7);
-                    if rows == "–" {
-                        format!("{:.1} ms ({} it.)", f(&r[4]), r[5])
-                    } else {
-                        format!("{:.1} ms ({} it., {rows} Dirichlet rows)", f(&r[4]), r[5])
-                    }
+                    let rows = dirichlet_of(r, 7)
+                        .map(|v| format!(", {v:.0} Dirichlet rows"))
+                        .unwrap_or_default();
+                    format!("{:.1} ms ({} it.{rows})", f(&r[4]), r[5])
                 } else {
                     "diverged¹".into()
                 }

@@ -536,20 +536,20 @@ fn run_one_after_another(
 ) -> Result<(), StudyError> {
     // Wall seconds of the runs this call ran (not the skipped ones), for the ETA.
     let mut ran: Vec<f64> = Vec::new();
+    let mean = |ran: &[f64]| (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
     for (k, spec) in mine.iter().enumerate() {
         let t = std::time::Instant::now();
         let after = mine.len() - k - 1;
-        let mean = (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64);
         let place = crate::observe::SweepPlace {
             index: k + 1,
             total: mine.len(),
-            after_seconds: mean.map(|m| m * after as f64),
+            after_seconds: mean(&ran).map(|m| m * after as f64),
         };
         let outcome = run_spec_in(sweep, spec, progress, Some(place), 1)?;
         if !matches!(outcome, SpecOutcome::Skipped) {
             ran.push(t.elapsed().as_secs_f64());
         }
-        let eta = match (!ran.is_empty()).then(|| ran.iter().sum::<f64>() / ran.len() as f64) {
+        let eta = match mean(&ran) {
             Some(m) if after > 0 => format!(", sweep ETA {:.0} s", m * after as f64),
             _ => String::new(),
         };
