@@ -142,10 +142,12 @@ pub(super) fn pareto(
     }
     front_figures(ctx, doc, combos, &full)?;
     let md = &mut doc.md;
+    // Say so wherever some pair's times are not compared: the runs were
+    // made in several ways, or one combination's runs in more than one.
     let mut ways: Vec<Option<(usize, usize)>> = full.iter().map(|&i| combos[i].made).collect();
     ways.sort();
     ways.dedup();
-    let alike = if ways.len() > 1 {
+    let alike = if full.len() > 1 && (ways.len() > 1 || ways.contains(&None)) {
         " Wall times are compared only between combinations whose runs were all made the same way (threads, \
          runs side by side), since a run on one thread beside another is slower than the same run alone; \
          between the others only the errors count."
