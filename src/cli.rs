@@ -298,20 +298,46 @@ pub fn compare_command(
     Ok(ExitCode::SUCCESS)
 }
 
-/// `mpslab validate`: every validation case with every variant, and the report.
-pub fn validate_command(quick: bool, out: Option<PathBuf>) -> Result<ExitCode, CliError> {
-    use crate::studies::validation::report::{self, Depth};
+/// `mpslab validate`: every validation case with every variant (or the
+/// sections `only` names, keeping the others'), and the report.
+pub fn validate_command(
+    quick: bool,
+    out: Option<PathBuf>,
+    only: &[String],
+    ensemble: u32,
+    jobs: usize,
+) -> Result<ExitCode, CliError> {
+    use crate::studies::validation::report::{self, Depth, Options, Section};
+    if !(1..=100).contains(&ensemble) {
+        return Err(CliError::Usage(format!(
+            "--ensemble must be between 1 and 100, got {ensemble}"
+        )));
+    }
+    let threads = rayon::current_num_threads();
+    if jobs < 1 || jobs > threads {
+        return Err(CliError::Usage(format!(
+            "--jobs must be between 1 and the worker threads ({threads}), got {jobs}"
+        )));
+    }
+    let only = if only.is_empty() {
+        None
+    } else {
+        Some(
+            only.iter()
+                .map(|s| Section::parse(s))
+                .collect::<Result<Vec<_>, _>>()?,
+        )
+    };
+    let opts = Options {
+        depth: if quick { Depth::Quick } else { Depth::Full },
+        only,
+        ensemble,
+        jobs,
+    };
     let out = out.unwrap_or_else(|| PathBuf::from("reports/validation"));
-    let depth = if quick { Depth::Quick } else { Depth::Full };
     let started = std::time::Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(rayon::current_num_threads())
-        .build()
-        .map_err(|e| CliError::Usage(e.to_string()))?;
-    pool.install(|| {
-        report::run(&out, depth, &mut |m| {
-            eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
-        })
+    report::run(&out, &opts, &mut |m| {
+        eprintln!("[{:7.1} s] {m}", started.elapsed().as_secs_f64())
     })?;
     eprintln!(
         "validation report written to {} in {:.0} s",
@@ -417,7 +443,7 @@ pub fn bore_command(
     ensemble: u32,
     jobs: usize,
 ) -> Result<ExitCode, CliError> {
-    use crate::studies::spread::{member_overrides, members, Spread};
+    use crate::studies::spread::{member_overrides, members};
     if !(l0 > 0.0) {
         return Err(CliError::Usage("--l0 must be positive".into()));
     }
@@ -468,22 +494,18 @@ pub fn bore_command(
             .filter(|(t, _)| t.0 == v)
             .map(|(_, b)| b)
             .collect();
-        let done: Vec<&&crate::studies::validation::Bore> =
-            mine.iter().filter(|b| b.run.diverged.is_none()).collect();
-        let of = |f: &dyn Fn(&crate::studies::validation::Bore) -> f64| {
-            Spread::of(done.iter().map(|b| f(b)))
-        };
+        let sum = crate::studies::validation::bore::BoreSummary::of(&mine);
         println!(
             "| {} | {} | {} of {} | {} | {} | {} | {} | {:.0} |",
             variant.name,
             crate::studies::variant_table::sound_speed_cell(variant, 1000.0),
-            done.len(),
-            mine.len(),
-            of(&|b| b.errors.0).cell_percent(),
-            of(&|b| b.errors.1).cell_percent(),
-            of(&|b| b.mass_flux_speed_error()).cell_percent(),
-            of(&|b| b.errors.2).cell_percent(),
-            Spread::of(mine.iter().map(|b| b.run.wall_seconds)).mean,
+            sum.completed,
+            sum.members,
+            sum.hm.cell_percent(),
+            sum.speed.cell_percent(),
+            sum.mass_flux_speed.cell_percent(),
+            sum.velocity.cell_percent(),
+            sum.wall_seconds.mean,
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -76,6 +76,20 @@ enum Command {
         /// Report folder (default reports/validation).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Measure only these sections (comma-separated: hydrostatic,
+        /// dam_break, viscous, convergence, hard_cases, bore, wall_pressure)
+        /// and keep the others' files from the last run into the folder.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Members of each ensemble, in the sections that run ensembles
+        /// (the bore); 1: single unperturbed runs.
+        #[arg(long, default_value_t = 5)]
+        ensemble: u32,
+        /// Runs side by side, each on threads / jobs threads, in the
+        /// sections that share their runs out (the bore). Results do not
+        /// depend on it; runtimes do.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
     },
     /// The hydrostatic tank for the given variants, one table line each (no report).
     StillWater {
@@ -275,7 +289,13 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             no_report,
             quiet,
         } => cli::compare_command(sweep.as_deref(), shard.as_deref(), jobs, !no_report, !quiet),
-        Command::Validate { quick, out } => cli::validate_command(quick, out),
+        Command::Validate {
+            quick,
+            out,
+            only,
+            ensemble,
+            jobs,
+        } => cli::validate_command(quick, out, &only, ensemble, jobs),
         Command::StillWater {
             variants,
             l0,

@@ -35,6 +35,10 @@ pub enum StudyError {
     Cache { path: String, message: String },
     #[error("cannot start the worker threads: {0}")]
     Thread(String),
+    /// A study asked for something it cannot give (an unknown report
+    /// section, a section without the sections it reads).
+    #[error("{0}")]
+    Selection(String),
 }
 
 impl StudyError {

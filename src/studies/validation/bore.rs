@@ -12,7 +12,7 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{colour, pct, status, Ctx, Depth};
+use super::section::{colour, Ctx, Depth};
 use crate::config::scene::GeometryConfig;
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -20,7 +20,9 @@ use crate::observe::{ObserveError, Observer};
 use crate::report::plot::{self, Line, Markers};
 use crate::sim::Simulation;
 use crate::studies::depth::{depth_profile, DepthParams};
+use crate::studies::jobs::{side_by_side, threads_each};
 use crate::studies::series::{median, slope};
+use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -225,10 +227,88 @@ impl Bore {
     }
 }
 
-/// The worst of the three relative errors.
-fn worst(b: &Bore) -> Real {
-    let e = b.errors;
-    e.0.abs().max(e.1.abs()).max(e.2.abs())
+/// An ensemble of bore runs summed up: every error's spread over the
+/// members that completed, and how many did.
+#[derive(Clone, Debug)]
+pub struct BoreSummary {
+    pub members: usize,
+    pub completed: usize,
+    /// Relative errors of hm, S and um, and of the mass-flux speed S_q.
+    pub hm: Spread,
+    pub speed: Spread,
+    pub velocity: Spread,
+    pub mass_flux_speed: Spread,
+    pub wall_seconds: Spread,
+    /// The first diverged member's reason, by member order.
+    pub first_divergence: Option<String>,
+}
+
+impl BoreSummary {
+    pub fn of(runs: &[&Bore]) -> Self {
+        let done: Vec<&&Bore> = runs.iter().filter(|b| b.run.diverged.is_none()).collect();
+        let of = |f: &dyn Fn(&Bore) -> Real| Spread::of(done.iter().map(|b| f(b)));
+        Self {
+            members: runs.len(),
+            completed: done.len(),
+            hm: of(&|b| b.errors.0),
+            speed: of(&|b| b.errors.1),
+            velocity: of(&|b| b.errors.2),
+            mass_flux_speed: of(&|b| b.mass_flux_speed_error()),
+            wall_seconds: Spread::of(runs.iter().map(|b| b.run.wall_seconds)),
+            first_divergence: runs.iter().find_map(|b| b.run.diverged.clone()),
+        }
+    }
+
+    /// Whether hm, S and um all lie within `target` of Stoker's under the
+    /// spread: met when every member completed and each mean is inside by
+    /// more than its standard deviation, missed when a member diverged or a
+    /// mean is outside by more than its standard deviation, otherwise
+    /// undecided (the members straddle the target).
+    pub fn verdict(&self, target: Real) -> Verdict {
+        let errors = [self.hm, self.speed, self.velocity];
+        if self.members == 0 || self.completed < self.members || errors.iter().any(|e| e.n == 0) {
+            return Verdict::Missed;
+        }
+        if errors.iter().any(|e| e.mean.abs() - e.sd > target) {
+            Verdict::Missed
+        } else if errors.iter().all(|e| e.mean.abs() + e.sd <= target) {
+            Verdict::Met
+        } else {
+            Verdict::Undecided
+        }
+    }
+
+    /// How the members ended, in a cell.
+    pub fn status(&self) -> String {
+        match &self.first_divergence {
+            None => "completed".into(),
+            Some(m) => format!(
+                "**{} of {} diverged**, first: {}",
+                self.members - self.completed,
+                self.members,
+                m.chars().take(120).collect::<String>()
+            ),
+        }
+    }
+}
+
+/// A target against an ensemble: met or missed beyond the spread, or not
+/// decided by it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Met,
+    Missed,
+    Undecided,
+}
+
+impl Verdict {
+    pub fn cell(self) -> &'static str {
+        match self {
+            Verdict::Met => "✓",
+            Verdict::Missed => "✗",
+            Verdict::Undecided => "within the spread",
+        }
+    }
 }
 
 /// Variants run at every spacing of the full report.
@@ -238,18 +318,92 @@ const RESOLUTION_STUDY: [&str; 2] = ["fast", "fast_symmetric"];
 /// at the finest spacing.
 const TARGET: Real = 0.03;
 
-/// Section of the report: the bore, every variant, two still-water depths.
+/// One run of the section: still-water ratio, variant (index into the
+/// context's), spacing and ensemble member.
+#[derive(Clone, Copy, Debug)]
+struct Task {
+    ratio: Real,
+    variant: usize,
+    l0: Real,
+    member: Option<u32>,
+}
+
+/// Section of the report: the bore, every variant, two still-water depths,
+/// every case an ensemble of `ctx.ensemble` members.
 pub(super) fn section(
     ctx: &Ctx,
     md: &mut String,
     log: &mut dyn FnMut(&str),
-) -> Result<Vec<(String, Bore)>, StudyError> {
+) -> Result<(), StudyError> {
     let coarse = vec![1.0 / 20.0];
     let l0s: Vec<Real> = match ctx.depth {
         Depth::Quick => coarse.clone(),
         Depth::Full => vec![1.0 / 20.0, 1.0 / 30.0, 1.0 / 40.0],
     };
     let ratios = [0.1, 0.3];
+    let seeds = members(ctx.ensemble);
+    // The resolution study is for the variants the jump report compares;
+    // the rest run at the coarsest spacing (the finest costs minutes per
+    // variant with the stiff ones).
+    let own = |v: usize| -> &[Real] {
+        if RESOLUTION_STUDY.contains(&ctx.vs[v].1.name.as_str()) {
+            &l0s
+        } else {
+            &coarse
+        }
+    };
+    let mut tasks: Vec<Task> = Vec::new();
+    for &ratio in &ratios {
+        for v in 0..ctx.vs.len() {
+            for &l0 in own(v) {
+                for &member in &seeds {
+                    tasks.push(Task {
+                        ratio,
+                        variant: v,
+                        l0,
+                        member,
+                    });
+                }
+            }
+        }
+    }
+    // Finest first: workers take the next run as they finish.
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
+    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
+    let threads_each = threads_each(rayon::current_num_threads(), jobs);
+    log(&format!(
+        "bore: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
+        tasks.len(),
+        seeds.len()
+    ));
+    let started = std::time::Instant::now();
+    let done = side_by_side(order.len(), jobs, threads_each, |k| {
+        let t = tasks[order[k]];
+        let v = &ctx.vs[t.variant].1;
+        let b = bore(v, t.ratio, t.l0, &member_overrides(t.member))?;
+        eprintln!(
+            "[{:7.1} s] bore h1/h0 = {} {} l0 = {:.4} member {}: {:.0} s{}",
+            started.elapsed().as_secs_f64(),
+            t.ratio,
+            v.name,
+            t.l0,
+            t.member.map_or("–".into(), |m| m.to_string()),
+            b.run.wall_seconds,
+            if b.run.diverged.is_some() {
+                ", diverged"
+            } else {
+                ""
+            }
+        );
+        Ok(b)
+    })?;
+    let mut runs: Vec<Option<Bore>> = (0..tasks.len()).map(|_| None).collect();
+    for (k, b) in order.iter().zip(done) {
+        runs[*k] = Some(b);
+    }
+    let runs: Vec<Bore> = runs.into_iter().map(|b| b.expect("every run")).collect();
+
     let _ = writeln!(md, "## 6. Dam break onto a wet bed (bore)\n");
     let _ = writeln!(
         md,
@@ -258,88 +412,121 @@ pub(super) fn section(
          and speed S into the still water, with flow speed um behind it. The front is the most downstream point \
          where the smoothed depth passes h1 + ½(hm − h1); S is the least-squares slope of its position over the \
          second half of the run; hm and um are medians over the middle half of the state between the rarefaction's \
-         tail and the front, averaged over the same samples. Shallow-water theory neglects the vertical \
+         tail and the front, averaged over the same samples. S_q = hm·um/(hm − h1) is the speed that mass \
+         conservation across the bore gives from the measured state: where it and the front's S differ, the front \
+         (its jet, its breaking) moves differently from the bore behind it. Shallow-water theory neglects the vertical \
          acceleration at the front (the experiments of Jánosi et al. 2004 show a jet there), so a few per cent is \
-         the physics, not only the scheme. Target at the finest spacing: all three within {:.0} %. \
-         The full report refines {} to l0 = h0/40; the other variants run at h0/20 only.\n",
+         the physics, not only the scheme. Target at the finest spacing: each of hm, S and um within {:.0} % of Stoker's, \
+         every member completed; ✓ when every mean is inside by more than its standard deviation, ✗ when a member \
+         diverged or a mean is outside by more than its standard deviation, *within the spread* otherwise. The full report refines {} to l0 = h0/40; the other variants run at h0/20 only.\n",
         100.0 * TARGET,
         RESOLUTION_STUDY.map(|n| format!("`{n}`")).join(" and ")
     );
-    let mut csv = String::from(
-        "ratio,variant,l0,hm,hm_exact,S,S_exact,um,um_exact,err_hm,err_S,err_um,samples,steps,wall_seconds,diverged\n",
+    let _ = writeln!(
+        md,
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator seeded with \
+         the member number; each error is the completed members' mean ± standard deviation [min–max], so a difference \
+         between rows counts only where it exceeds that spread. Runtime: the members' mean, with {jobs} run(s) side by side \
+         on {threads_each} thread(s) each.\n",
+        seeds.len()
     );
-    let mut bores: Vec<(String, Bore)> = Vec::new();
+    let mut csv = String::from(
+        "ratio,variant,l0,member,hm,hm_exact,S,S_exact,um,um_exact,err_hm,err_S,err_um,err_S_mass,samples,steps,wall_seconds,diverged\n",
+    );
     let finest = *l0s.last().expect("resolutions");
     for &ratio in &ratios {
+        if let Some(b) = tasks
+            .iter()
+            .zip(&runs)
+            .find(|(t, _)| t.ratio == ratio)
+            .map(|(_, b)| b)
+        {
+            let _ = writeln!(
+                md,
+                "\nh1/h0 = {ratio}, Stoker's exact values at h0 = {} m: hm = {:.3} m, S = {:.3} m/s, um = {:.3} m/s.\n",
+                b.h0, b.exact.0, b.exact.1, b.exact.2
+            );
+        }
         let _ = writeln!(
             md,
-            "\n| h1/h0 | variant | l0 (m) | hm (m), exact | error | S (m/s), exact | error | um (m/s), exact | error | target | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "| h1/h0 | variant | l0 (m) | completed | hm error | S error | S_q error | um error | target | runtime (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|"
         );
-        for (_, v) in ctx.vs.iter() {
-            // The resolution study is for the variants the jump report
-            // compares; the rest run at the coarsest spacing (the finest
-            // costs minutes per variant with the stiff ones).
-            let study = RESOLUTION_STUDY.contains(&v.name.as_str());
-            let own = if study { &l0s } else { &coarse };
-            let own_finest = *own.last().expect("resolutions");
-            for &l0 in own {
-                log(&format!("bore h1/h0 = {ratio} {} l0 = {l0:.4}", v.name));
-                let b = bore(v, ratio, l0, &[])?;
-                let (m, e, x) = (&b.measured, b.errors, b.exact);
-                let met = b.run.diverged.is_none() && worst(&b) <= TARGET;
+        for v in 0..ctx.vs.len() {
+            let own_finest = *own(v).last().expect("resolutions");
+            for &l0 in own(v) {
+                let mine: Vec<&Bore> = tasks
+                    .iter()
+                    .zip(&runs)
+                    .filter(|(t, _)| t.ratio == ratio && t.variant == v && t.l0 == l0)
+                    .map(|(_, b)| b)
+                    .collect();
+                let sum = BoreSummary::of(&mine);
                 let _ = writeln!(
                     md,
-                    "| {ratio} | {} | {l0:.4} | {:.3}, {:.3} | {} | {:.3}, {:.3} | {} | {:.3}, {:.3} | {} | {} | {:.1} | {} |",
-                    v.name,
-                    m.depth,
-                    x.0,
-                    pct(e.0),
-                    m.speed,
-                    x.1,
-                    pct(e.1),
-                    m.velocity,
-                    x.2,
-                    pct(e.2),
-                    if (l0 - own_finest).abs() < 1e-12 { super::section::mark(met) } else { "" },
-                    b.run.wall_seconds,
-                    status(&b.run)
+                    "| {ratio} | {} | {l0:.4} | {} of {} | {} | {} | {} | {} | {} | {:.1} | {} |",
+                    ctx.vs[v].1.name,
+                    sum.completed,
+                    sum.members,
+                    sum.hm.cell_percent(),
+                    sum.speed.cell_percent(),
+                    sum.mass_flux_speed.cell_percent(),
+                    sum.velocity.cell_percent(),
+                    if (l0 - own_finest).abs() < 1e-12 {
+                        sum.verdict(TARGET).cell()
+                    } else {
+                        ""
+                    },
+                    sum.wall_seconds.mean,
+                    sum.status()
                 );
-                let _ = writeln!(
-                    csv,
-                    "{ratio},{},{l0},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    v.name,
-                    m.depth,
-                    x.0,
-                    m.speed,
-                    x.1,
-                    m.velocity,
-                    x.2,
-                    e.0,
-                    e.1,
-                    e.2,
-                    m.samples,
-                    b.run.steps,
-                    b.run.wall_seconds,
-                    b.run.diverged.is_some()
-                );
-                bores.push((v.name.clone(), b));
             }
         }
-        figure(ctx, md, &bores, ratio, finest)?;
+        for (t, b) in tasks.iter().zip(&runs).filter(|(t, _)| t.ratio == ratio) {
+            let (m, e, x) = (&b.measured, b.errors, b.exact);
+            let _ = writeln!(
+                csv,
+                "{ratio},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                ctx.vs[t.variant].1.name,
+                t.l0,
+                t.member.map_or(0, |m| m),
+                m.depth,
+                x.0,
+                m.speed,
+                x.1,
+                m.velocity,
+                x.2,
+                e.0,
+                e.1,
+                e.2,
+                b.mass_flux_speed_error(),
+                m.samples,
+                b.run.steps,
+                b.run.wall_seconds,
+                b.run.diverged.is_some()
+            );
+        }
+        // The first member's profile stands for its ensemble in the figure.
+        let first: Vec<(String, &Bore)> = tasks
+            .iter()
+            .zip(&runs)
+            .filter(|(t, _)| t.ratio == ratio && t.member == seeds[0])
+            .map(|(t, b)| (ctx.vs[t.variant].1.name.clone(), b))
+            .collect();
+        figure(ctx, md, &first, ratio, finest)?;
     }
     std::fs::write(ctx.out.join("bore.csv"), csv).map_err(|e| StudyError::io(ctx.out, e))?;
-    Ok(bores)
+    Ok(())
 }
 
 /// Depth profiles at the end of the run at the finest spacing, against Stoker's.
 fn figure(
     ctx: &Ctx,
     md: &mut String,
-    bores: &[(String, Bore)],
+    bores: &[(String, &Bore)],
     ratio: Real,
     finest: Real,
 ) -> Result<(), StudyError> {
-    let runs: Vec<&(String, Bore)> = bores
+    let runs: Vec<&(String, &Bore)> = bores
         .iter()
         .filter(|(_, b)| b.ratio == ratio && (b.run.l0 - finest).abs() < 1e-12)
         .filter(|(n, _)| RESOLUTION_STUDY.contains(&n.as_str()) || finest == 1.0 / 20.0)
@@ -392,6 +579,46 @@ fn figure(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn summary(hm: &[Real], diverged: usize) -> BoreSummary {
+        let e = Spread::of(hm.iter().copied());
+        let small = Spread::of([0.0, 0.001]);
+        BoreSummary {
+            members: hm.len() + diverged,
+            completed: hm.len(),
+            hm: e,
+            speed: small,
+            velocity: small,
+            mass_flux_speed: small,
+            wall_seconds: small,
+            first_divergence: (diverged > 0).then(|| "escaped".to_string()),
+        }
+    }
+
+    /// The target is met or missed only beyond the members' spread.
+    #[test]
+    fn bore_verdict_counts_the_spread() {
+        assert_eq!(
+            summary(&[0.010, 0.012, 0.008], 0).verdict(0.03),
+            Verdict::Met
+        );
+        assert_eq!(
+            summary(&[0.05, 0.06, 0.055], 0).verdict(0.03),
+            Verdict::Missed
+        );
+        // Mean 2.5 %, sd 1.5 %: inside, but not by its spread.
+        assert_eq!(
+            summary(&[0.01, 0.025, 0.04], 0).verdict(0.03),
+            Verdict::Undecided
+        );
+        // A diverged member misses, whatever the others did.
+        assert_eq!(summary(&[0.010, 0.012], 1).verdict(0.03), Verdict::Missed);
+        // Negative errors count by size.
+        assert_eq!(
+            summary(&[-0.05, -0.06, -0.055], 0).verdict(0.03),
+            Verdict::Missed
+        );
+    }
 
     /// The exact solution, sampled like a run, must measure as itself:
     /// S to the bin width over the window, hm and um exactly.

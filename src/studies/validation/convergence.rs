@@ -79,7 +79,6 @@ fn order(h: &[(Real, Real)]) -> Real {
     sxy / sxx
 }
 
-/// Run everything and write the report into `out`.
 /// Section 4 of the report: the convergence table over the resolutions run.
 pub(super) fn section(
     ctx: &Ctx,

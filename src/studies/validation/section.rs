@@ -24,6 +24,10 @@ pub(super) struct Ctx<'a> {
     pub depth: Depth,
     /// Every variant file in `variants/`, loaded.
     pub vs: &'a [(PathBuf, VariantConfig)],
+    /// Members of each ensemble, in the sections that run ensembles.
+    pub ensemble: u32,
+    /// Runs side by side, in the sections that share their runs out.
+    pub jobs: usize,
 }
 
 /// The colour of the k-th line of a figure.
