@@ -298,16 +298,9 @@ pub fn compare_command(
     Ok(ExitCode::SUCCESS)
 }
 
-/// `mpslab validate`: every validation case with every variant (or the
-/// sections `only` names, keeping the others'), and the report.
-pub fn validate_command(
-    quick: bool,
-    out: Option<PathBuf>,
-    only: &[String],
-    ensemble: u32,
-    jobs: usize,
-) -> Result<ExitCode, CliError> {
-    use crate::studies::validation::report::{self, Depth, Options, Section};
+/// `--ensemble` and `--jobs` in their ranges (1–100 members, 1 to the
+/// worker threads); the worker threads.
+fn check_ensemble_and_jobs(ensemble: u32, jobs: usize) -> Result<usize, CliError> {
     if !(1..=100).contains(&ensemble) {
         return Err(CliError::Usage(format!(
             "--ensemble must be between 1 and 100, got {ensemble}"
@@ -319,6 +312,20 @@ pub fn validate_command(
             "--jobs must be between 1 and the worker threads ({threads}), got {jobs}"
         )));
     }
+    Ok(threads)
+}
+
+/// `mpslab validate`: every validation case with every variant (or the
+/// sections `only` names, keeping the others'), and the report.
+pub fn validate_command(
+    quick: bool,
+    out: Option<PathBuf>,
+    only: &[String],
+    ensemble: u32,
+    jobs: usize,
+) -> Result<ExitCode, CliError> {
+    use crate::studies::validation::report::{self, Depth, Options, Section};
+    check_ensemble_and_jobs(ensemble, jobs)?;
     let only = if only.is_empty() {
         None
     } else {
@@ -407,7 +414,7 @@ pub fn wall_pressure_command(variants: &[PathBuf], l0: f64) -> Result<ExitCode, 
     println!("|---|---|---|---|---|---|---|---|---|");
     for path in variants {
         let v = crate::config::load_variant(path, &[])?;
-        let r = crate::studies::validation::wall_pressure::wall_pressure(&v, l0, None)?;
+        let r = crate::studies::validation::wall_pressure::wall_pressure(&v, l0, None, &[])?;
         for (s, e) in [(1, r.error1), (3, r.error3)] {
             println!(
                 "| {} | {} | {s} | {:.2} ({:.2}) | {:.2} ({:.2}) | {:.3} ({:.3}, {:+.0} %) | {:.3} | {:.0} | {} |",
@@ -456,6 +463,7 @@ pub fn bore_command(
         .iter()
         .map(|p| crate::config::load_variant(p, &[]))
         .collect::<Result<Vec<_>, _>>()?;
+    check_ensemble_and_jobs(ensemble, jobs)?;
     let seeds = members(ensemble);
     let tasks: Vec<(usize, Option<u32>)> = (0..vs.len())
         .flat_map(|v| seeds.iter().map(move |&m| (v, m)))
@@ -496,15 +504,12 @@ pub fn bore_command(
             .collect();
         let sum = crate::studies::validation::bore::BoreSummary::of(&mine);
         println!(
-            "| {} | {} | {} of {} | {} | {} | {} | {} | {:.0} |",
+            "| {} | {} | {} of {} | {} | {:.0} |",
             variant.name,
             crate::studies::variant_table::sound_speed_cell(variant, 1000.0),
             sum.completed,
             sum.members,
-            sum.hm.cell_percent(),
-            sum.speed.cell_percent(),
-            sum.mass_flux_speed.cell_percent(),
-            sum.velocity.cell_percent(),
+            sum.error_cells().join(" | "),
             sum.wall_seconds.mean,
         );
     }
@@ -558,17 +563,7 @@ pub fn classical_jump_command(
             "--passes must be positive, got {passes}"
         )));
     }
-    if !(1..=100).contains(&ensemble) {
-        return Err(CliError::Usage(format!(
-            "--ensemble must be between 1 and 100, got {ensemble}"
-        )));
-    }
-    let threads = rayon::current_num_threads();
-    if jobs < 1 || jobs > threads {
-        return Err(CliError::Usage(format!(
-            "--jobs must be between 1 and the worker threads ({threads}), got {jobs}"
-        )));
-    }
+    let threads = check_ensemble_and_jobs(ensemble, jobs)?;
     let out = out.unwrap_or_else(|| PathBuf::from("reports/classical-jump"));
     let exec = report::Execution {
         jobs,

@@ -12,6 +12,7 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
+pub use super::section::Verdict;
 use super::section::{colour, Ctx, Depth};
 use crate::config::scene::GeometryConfig;
 use crate::config::VariantConfig;
@@ -265,17 +266,15 @@ impl BoreSummary {
     /// mean is outside by more than its standard deviation, otherwise
     /// undecided (the members straddle the target).
     pub fn verdict(&self, target: Real) -> Verdict {
-        let errors = [self.hm, self.speed, self.velocity];
-        if self.members == 0 || self.completed < self.members || errors.iter().any(|e| e.n == 0) {
+        if self.members == 0 || self.completed < self.members {
             return Verdict::Missed;
         }
-        if errors.iter().any(|e| e.mean.abs() - e.sd > target) {
-            Verdict::Missed
-        } else if errors.iter().all(|e| e.mean.abs() + e.sd <= target) {
-            Verdict::Met
-        } else {
-            Verdict::Undecided
-        }
+        Verdict::all([self.hm, self.speed, self.velocity].map(|e| Verdict::within(&e, target)))
+    }
+
+    /// The error cells of hm, S, S_q and um, in that order.
+    pub fn error_cells(&self) -> [String; 4] {
+        [self.hm, self.speed, self.mass_flux_speed, self.velocity].map(|e| e.cell_percent())
     }
 
     /// How the members ended, in a cell.
@@ -288,25 +287,6 @@ impl BoreSummary {
                 self.members,
                 m.chars().take(120).collect::<String>()
             ),
-        }
-    }
-}
-
-/// A target against an ensemble: met or missed beyond the spread, or not
-/// decided by it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    Met,
-    Missed,
-    Undecided,
-}
-
-impl Verdict {
-    pub fn cell(self) -> &'static str {
-        match self {
-            Verdict::Met => "✓",
-            Verdict::Missed => "✗",
-            Verdict::Undecided => "within the spread",
         }
     }
 }
@@ -463,14 +443,11 @@ pub(super) fn section(
                 let sum = BoreSummary::of(&mine);
                 let _ = writeln!(
                     md,
-                    "| {ratio} | {} | {l0:.4} | {} of {} | {} | {} | {} | {} | {} | {:.1} | {} |",
+                    "| {ratio} | {} | {l0:.4} | {} of {} | {} | {} | {:.1} | {} |",
                     ctx.vs[v].1.name,
                     sum.completed,
                     sum.members,
-                    sum.hm.cell_percent(),
-                    sum.speed.cell_percent(),
-                    sum.mass_flux_speed.cell_percent(),
-                    sum.velocity.cell_percent(),
+                    sum.error_cells().join(" | "),
                     if (l0 - own_finest).abs() < 1e-12 {
                         sum.verdict(TARGET).cell()
                     } else {

@@ -89,7 +89,7 @@ impl Section {
 
     /// Whether the section runs every case as an ensemble of members.
     fn ensembles(self) -> bool {
-        matches!(self, Section::Bore)
+        matches!(self, Section::Bore | Section::WallPressure)
     }
 
     fn file(self, out: &Path) -> PathBuf {

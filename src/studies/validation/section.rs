@@ -5,6 +5,7 @@ use super::case::RunInfo;
 use crate::config::VariantConfig;
 use crate::math::Real;
 use crate::report::plot::PALETTE;
+use crate::studies::spread::Spread;
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
@@ -58,5 +59,57 @@ pub(super) fn status(r: &RunInfo) -> String {
     match &r.diverged {
         None => "completed".into(),
         Some(m) => format!("**diverged**: {}", m.chars().take(120).collect::<String>()),
+    }
+}
+
+/// A target against an ensemble: met or missed beyond the members' spread,
+/// or not decided by it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Met,
+    Missed,
+    Undecided,
+}
+
+impl Verdict {
+    /// |x| ≤ `target` judged on the spread of x: met when the mean is
+    /// inside by more than its standard deviation, missed when it is
+    /// outside by more, undecided when the members straddle the target
+    /// (and missed when no member gave a value).
+    pub fn within(e: &Spread, target: Real) -> Self {
+        if e.n == 0 || e.mean.abs() - e.sd > target {
+            Verdict::Missed
+        } else if e.mean.abs() + e.sd <= target {
+            Verdict::Met
+        } else {
+            Verdict::Undecided
+        }
+    }
+
+    /// All of them: missed when one is, met when all are.
+    pub fn all(v: impl IntoIterator<Item = Verdict>) -> Self {
+        v.into_iter().fold(Verdict::Met, |a, b| match (a, b) {
+            (Verdict::Missed, _) | (_, Verdict::Missed) => Verdict::Missed,
+            (Verdict::Met, Verdict::Met) => Verdict::Met,
+            _ => Verdict::Undecided,
+        })
+    }
+
+    /// As a cell: ✓, ✗ or the words.
+    pub fn cell(self) -> &'static str {
+        match self {
+            Verdict::Met => "✓",
+            Verdict::Missed => "✗",
+            Verdict::Undecided => "within the spread",
+        }
+    }
+
+    /// As one mark of several in a cell: ✓, ✗ or ~.
+    pub fn mark(self) -> &'static str {
+        match self {
+            Verdict::Met => "✓",
+            Verdict::Missed => "✗",
+            Verdict::Undecided => "~",
+        }
     }
 }

@@ -16,13 +16,15 @@
 
 use super::case::{build, run_case, RunInfo};
 use super::reference::lobovsky_pressure;
-use super::section::{colour, mark, status, Ctx, Depth};
+use super::section::{colour, Ctx, Depth, Verdict};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
 use crate::observe::{ObserveError, Observer};
 use crate::probes::ProbeConfig;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::sim::Simulation;
+use crate::studies::jobs::{side_by_side, threads_each};
+use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -138,17 +140,20 @@ impl Observer for SensorWatch {
     }
 }
 
-/// Run `scenes/lobovsky.toml` with `variant` at spacing `l0`.
+/// Run `scenes/lobovsky.toml` with `variant` at spacing `l0`, with more
+/// scene overrides `sets` (an ensemble member's perturbation, say).
 pub fn wall_pressure(
     variant: &VariantConfig,
     l0: Real,
     end_time: Option<Real>,
+    sets: &[String],
 ) -> Result<WallPressure, StudyError> {
-    let mut sets = vec![format!("l0={l0}")];
+    let mut all = vec![format!("l0={l0}")];
     if let Some(t) = end_time {
-        sets.push(format!("end_time={t}"));
+        all.push(format!("end_time={t}"));
     }
-    let scene = build("lobovsky", &sets)?;
+    all.extend(sets.iter().cloned());
+    let scene = build("lobovsky", &all)?;
     let h = 0.3;
     let rho = scene.config.fluid.density;
     let probes: Vec<ProbeConfig> = scene
@@ -175,7 +180,53 @@ pub fn wall_pressure(
     })
 }
 
-/// Section 7 of the report: every variant at three spacings.
+/// The targets of one sensor over an ensemble: the spread of each figure
+/// over the completed members.
+#[derive(Clone, Copy, Debug)]
+struct SensorSummary {
+    /// Peak time minus the experiment's (T).
+    peak_shift: Spread,
+    peak: Spread,
+    plateau_error: Spread,
+    rms: Spread,
+    reference: SensorError,
+}
+
+impl SensorSummary {
+    fn of(errors: &[SensorError]) -> Option<Self> {
+        let reference = *errors.first()?;
+        let of = |f: &dyn Fn(&SensorError) -> Real| Spread::of(errors.iter().map(f));
+        Some(Self {
+            peak_shift: of(&|e| e.peak_time - e.peak_time_ref),
+            peak: of(&|e| e.peak),
+            plateau_error: of(&|e| e.plateau_error()),
+            rms: of(&|e| e.rms),
+            reference,
+        })
+    }
+
+    /// Peak time within 0.1, plateau within 10 %, RMS ≤ 0.15, each judged
+    /// on the spread.
+    fn verdicts(&self) -> [Verdict; 3] {
+        [
+            Verdict::within(&self.peak_shift, 0.1),
+            Verdict::within(&self.plateau_error, 0.10),
+            Verdict::within(&self.rms, 0.15),
+        ]
+    }
+}
+
+/// One run of the section: variant (index into the context's), spacing,
+/// ensemble member.
+#[derive(Clone, Copy, Debug)]
+struct Task {
+    variant: usize,
+    l0: Real,
+    member: Option<u32>,
+}
+
+/// Section 7 of the report: every variant at three spacings, each an
+/// ensemble of `ctx.ensemble` members.
 pub(super) fn section(
     ctx: &Ctx,
     md: &mut String,
@@ -186,6 +237,55 @@ pub(super) fn section(
         Depth::Quick => (vec![0.3 / 20.0], Some(0.8)),
         Depth::Full => (vec![0.3 / 20.0, 0.3 / 30.0, 0.3 / 40.0], None),
     };
+    let seeds = members(ctx.ensemble);
+    let mut tasks: Vec<Task> = Vec::new();
+    for v in 0..vs.len() {
+        for &l0 in &l0s {
+            for &member in &seeds {
+                tasks.push(Task {
+                    variant: v,
+                    l0,
+                    member,
+                });
+            }
+        }
+    }
+    // Finest first: workers take the next run as they finish.
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
+    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
+    let threads_each = threads_each(rayon::current_num_threads(), jobs);
+    log(&format!(
+        "wall pressure: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
+        tasks.len(),
+        seeds.len()
+    ));
+    let started = std::time::Instant::now();
+    let done = side_by_side(order.len(), jobs, threads_each, |k| {
+        let t = tasks[order[k]];
+        let v = &vs[t.variant].1;
+        let r = wall_pressure(v, t.l0, end, &member_overrides(t.member))?;
+        eprintln!(
+            "[{:7.1} s] lobovsky {} l0 = {:.5} member {}: {:.0} s{}",
+            started.elapsed().as_secs_f64(),
+            v.name,
+            t.l0,
+            t.member.map_or("–".into(), |m| m.to_string()),
+            r.run.wall_seconds,
+            if r.run.diverged.is_some() {
+                ", diverged"
+            } else {
+                ""
+            }
+        );
+        Ok(r)
+    })?;
+    let mut runs: Vec<Option<WallPressure>> = (0..tasks.len()).map(|_| None).collect();
+    for (k, r) in order.iter().zip(done) {
+        runs[*k] = Some(r);
+    }
+    let runs: Vec<WallPressure> = runs.into_iter().map(|r| r.expect("every run")).collect();
+
     let _ = writeln!(
         md,
         "## 7. Dam-break pressure on the far wall (Lobovsky et al. 2014)\n"
@@ -199,74 +299,125 @@ pub(super) fn section(
          pressure before T = {PEAK_BEFORE}, T = t √(g/H)), the plateau (mean over {} ≤ T ≤ {}) and the RMS of a \
          running mean of ΔT = {RUNNING_MEAN} against the experiment's points, p/(ρgH). Targets for the best \
          variant at the finest spacing: peak time within 0.1, plateau within 10 % at both sensors, RMS ≤ 0.15 \
-         (✓/✗ in that order).\n",
+         (marks in that order: ✓ met beyond the members' spread, ✗ missed beyond it or a member diverged, \
+         ~ the members straddle the target).\n",
         PLATEAU.0, PLATEAU.1
     );
     let _ = writeln!(
         md,
-        "| variant | l0 (m) | H/l0 | sensor 1 peak T (exp.) | peak p (exp.) | plateau (exp.) | RMS | targets | sensor 3 peak T (exp.) | peak p (exp.) | plateau (exp.) | RMS | targets | removed | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
+         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max]. \
+         Runtime: the members' mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
+        seeds.len()
     );
-    let mut csv = String::from("variant,l0,sensor,peak_time,peak_time_ref,peak,peak_ref,plateau,plateau_ref,plateau_error,rms,wall_seconds,diverged\n");
-    let mut finest: Vec<(String, WallPressure)> = Vec::new();
-    for (_, v) in vs.iter() {
+    let _ = writeln!(
+        md,
+        "| variant | l0 (m) | H/l0 | sensor | completed | peak T − exp. (exp.) | peak p (exp.) | plateau error (exp.) | RMS | targets | removed (most) | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut csv = String::from("variant,l0,member,sensor,peak_time,peak_time_ref,peak,peak_ref,plateau,plateau_ref,plateau_error,rms,removed,wall_seconds,diverged\n");
+    for v in 0..vs.len() {
         for &l0 in &l0s {
-            log(&format!("lobovsky {} l0 = {l0:.5}", v.name));
-            let r = wall_pressure(v, l0, end)?;
-            let cell = |e: &SensorError| {
-                let m = e.meets();
-                format!(
-                    "{:.2} ({:.2}) | {:.2} ({:.2}) | {:.3} ({:.3}, {:+.0} %) | {:.3} | {}{}{}",
-                    e.peak_time,
-                    e.peak_time_ref,
-                    e.peak,
-                    e.peak_ref,
-                    e.plateau,
-                    e.plateau_ref,
-                    100.0 * e.plateau_error(),
-                    e.rms,
-                    mark(m[0]),
-                    mark(m[1]),
-                    mark(m[2])
-                )
+            let mine: Vec<(&Task, &WallPressure)> = tasks
+                .iter()
+                .zip(&runs)
+                .filter(|(t, _)| t.variant == v && t.l0 == l0)
+                .collect();
+            let completed: Vec<&WallPressure> = mine
+                .iter()
+                .filter(|(_, r)| r.run.diverged.is_none())
+                .map(|(_, r)| *r)
+                .collect();
+            let diverged = mine.iter().find_map(|(_, r)| r.run.diverged.clone());
+            let status = match &diverged {
+                None => "completed".to_string(),
+                Some(m) => format!(
+                    "**{} of {} diverged**, first: {}",
+                    mine.len() - completed.len(),
+                    mine.len(),
+                    m.chars().take(120).collect::<String>()
+                ),
             };
-            let _ = writeln!(
-                md,
-                "| {} | {:.4} | {:.0} | {} | {} | {} | {:.0} | {} |",
-                v.name,
-                l0,
-                0.3 / l0,
-                cell(&r.error1),
-                cell(&r.error3),
-                r.run.removed,
-                r.run.wall_seconds,
-                status(&r.run)
-            );
-            for (s, e) in [(1, &r.error1), (3, &r.error3)] {
+            let wall = Spread::of(mine.iter().map(|(_, r)| r.run.wall_seconds)).mean;
+            let removed = mine.iter().map(|(_, r)| r.run.removed).max().unwrap_or(0);
+            for sensor in [1, 3] {
+                let errors: Vec<SensorError> = completed
+                    .iter()
+                    .map(|r| if sensor == 1 { r.error1 } else { r.error3 })
+                    .collect();
+                let (cells, marks) = match SensorSummary::of(&errors) {
+                    Some(s) => {
+                        let marks: String = s
+                            .verdicts()
+                            .iter()
+                            .map(|v| {
+                                if diverged.is_some() {
+                                    Verdict::Missed
+                                } else {
+                                    *v
+                                }
+                            })
+                            .map(|v| v.mark())
+                            .collect();
+                        (
+                            format!(
+                                "{} ({:.2}) | {} ({:.2}) | {} ({:.3}) | {}",
+                                s.peak_shift.cell(|x| format!("{x:+.2}")),
+                                s.reference.peak_time_ref,
+                                s.peak.cell(|x| format!("{x:.2}")),
+                                s.reference.peak_ref,
+                                s.plateau_error.cell_percent(),
+                                s.reference.plateau_ref,
+                                s.rms.cell(|x| format!("{x:.3}")),
+                            ),
+                            marks,
+                        )
+                    }
+                    None => ("– | – | – | –".into(), "✗✗✗".into()),
+                };
                 let _ = writeln!(
-                    csv,
-                    "{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
-                    v.name,
+                    md,
+                    "| {} | {:.4} | {:.0} | {sensor} | {} of {} | {cells} | {marks} | {removed} | {wall:.0} | {status} |",
+                    vs[v].1.name,
                     l0,
-                    s,
-                    e.peak_time,
-                    e.peak_time_ref,
-                    e.peak,
-                    e.peak_ref,
-                    e.plateau,
-                    e.plateau_ref,
-                    e.plateau_error(),
-                    e.rms,
-                    r.run.wall_seconds,
-                    r.run.diverged.is_some()
+                    0.3 / l0,
+                    completed.len(),
+                    mine.len(),
                 );
             }
-            if Some(&l0) == l0s.last() {
-                finest.push((v.name.clone(), r));
+            for (t, r) in &mine {
+                for (sensor, e) in [(1, &r.error1), (3, &r.error3)] {
+                    let _ = writeln!(
+                        csv,
+                        "{},{},{},{sensor},{},{},{},{},{},{},{},{},{},{:.1},{}",
+                        vs[v].1.name,
+                        l0,
+                        t.member.map_or(0, |m| m),
+                        e.peak_time,
+                        e.peak_time_ref,
+                        e.peak,
+                        e.peak_ref,
+                        e.plateau,
+                        e.plateau_ref,
+                        e.plateau_error(),
+                        e.rms,
+                        r.run.removed,
+                        r.run.wall_seconds,
+                        r.run.diverged.is_some()
+                    );
+                }
             }
         }
     }
     let _ = writeln!(md);
     std::fs::write(out.join("wall_pressure.csv"), csv).map_err(|e| StudyError::io(out, e))?;
+    // The first member's series stands for its ensemble in the figures.
+    let finest_l0 = *l0s.last().expect("resolutions");
+    let finest: Vec<(String, &WallPressure)> = tasks
+        .iter()
+        .zip(&runs)
+        .filter(|(t, _)| t.l0 == finest_l0 && t.member == seeds[0])
+        .map(|(t, r)| (vs[t.variant].1.name.clone(), r))
+        .collect();
     for (sensor, file) in [
         (1u32, "wall_pressure_sensor1.svg"),
         (3, "wall_pressure_sensor3.svg"),
@@ -296,7 +447,8 @@ pub(super) fn section(
         plot::chart(
             &path,
             &format!(
-                "Far-wall pressure, sensor {sensor} (running mean ΔT = {RUNNING_MEAN}), finest l0"
+                "Far-wall pressure, sensor {sensor} (running mean ΔT = {RUNNING_MEAN}), finest l0, member {}",
+                seeds[0].map_or("–".into(), |m| m.to_string())
             ),
             "T = t √(g/H)",
             "p / (ρ g H)",
@@ -310,7 +462,7 @@ pub(super) fn section(
         )?;
         let _ = writeln!(md, "![sensor {sensor}]({file})\n");
     }
-    let _ = writeln!(md, "Per-run figures: `wall_pressure.csv`.\n");
+    let _ = writeln!(md, "Per-member figures: `wall_pressure.csv`.\n");
     Ok(())
 }
 
