@@ -361,7 +361,7 @@ pub(super) fn section(
                         (
                             format!(
                                 "{} ({:.2}) | {} ({:.2}) | {} ({:.3}) | {}",
-                                s.peak_shift.cell(|x| format!("{x:+.2}")),
+                                s.peak_shift.cell(|x| format!("{x:.2}")),
                                 s.reference.peak_time_ref,
                                 s.peak.cell(|x| format!("{x:.2}")),
                                 s.reference.peak_ref,
