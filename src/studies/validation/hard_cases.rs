@@ -5,6 +5,8 @@ use super::case::{build, stability_run, RunInfo};
 use super::section::{status, Ctx};
 use crate::config::VariantConfig;
 use crate::scene::Scene;
+use crate::studies::jobs::{side_by_side, threads_each};
+use crate::studies::spread::{member_overrides, members, PERTURBATION};
 use crate::studies::StudyError;
 use std::fmt::Write as _;
 
@@ -19,7 +21,7 @@ pub(super) fn section(
     let built = built_cases()?;
     // The redo rule as the cases' scenes set it (their defaults, today).
     let rule = crate::time_step::Courant::default();
-    let at_default = built.iter().all(|(_, _, s)| match &s.config.time_step {
+    let at_default = built.iter().all(|(_, _, _, s)| match &s.config.time_step {
         crate::time_step::TimeStepConfig::Courant(c) => {
             (c.retry_above, c.retries) == (rule.retry_above, rule.retries)
         }
@@ -43,23 +45,73 @@ pub(super) fn section(
             "; the defaults, which some case's scene changes"
         }
     );
+    let seeds = members(ctx.ensemble);
+    let _ = writeln!(
+        md,
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a \
+         generator seeded with the member number: a case is stable for a variant when every member is. Counts are the \
+         worst member's (fewest fluid particles at the end, most removed, most close pairs, most behind a wall face), \
+         steps the members' mean.\n",
+        seeds.len()
+    );
     let _ = writeln!(md, "{HEADER}");
+    let mut tasks: Vec<(usize, usize, Option<u32>)> = Vec::new();
+    for c in 0..built.len() {
+        for v in 0..vs.len() {
+            tasks.extend(seeds.iter().map(|&m| (c, v, m)));
+        }
+    }
+    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
+    let threads_each = threads_each(rayon::current_num_threads(), jobs);
+    log(&format!(
+        "hard cases: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
+        tasks.len(),
+        seeds.len()
+    ));
+    let started = std::time::Instant::now();
+    let runs = side_by_side(tasks.len(), jobs, threads_each, |k| {
+        let (c, v, member) = tasks[k];
+        let (_, scene, sets, _) = &built[c];
+        let mut all = sets.clone();
+        all.extend(member_overrides(member));
+        let r = stability_run(&build(scene, &all)?, &vs[v].1)?;
+        eprintln!(
+            "[{:7.1} s] hard case {scene} {} member {}: {:.0} s{}",
+            started.elapsed().as_secs_f64(),
+            vs[v].1.name,
+            member.map_or("–".into(), |m| m.to_string()),
+            r.wall_seconds,
+            if r.diverged.is_some() {
+                ", diverged"
+            } else {
+                ""
+            }
+        );
+        Ok(r)
+    })?;
     let mut scsv = String::from(CSV_HEADER);
-    for (label, scene, s) in &built {
-        for (_, v) in vs.iter() {
-            log(&format!("hard case {scene} {}", v.name));
-            let r = stability_run(s, v)?;
-            let _ = writeln!(md, "{}", row(label, &r));
-            let _ = writeln!(scsv, "{}", csv_row(scene, &r));
+    for (c, (label, scene, _, _)) in built.iter().enumerate() {
+        for v in 0..vs.len() {
+            let mine: Vec<(Option<u32>, &RunInfo)> = tasks
+                .iter()
+                .zip(&runs)
+                .filter(|(t, _)| t.0 == c && t.1 == v)
+                .map(|(t, r)| (t.2, r))
+                .collect();
+            let infos: Vec<&RunInfo> = mine.iter().map(|(_, r)| *r).collect();
+            let _ = writeln!(md, "{}", row(label, &infos));
+            for (member, r) in &mine {
+                let _ = writeln!(scsv, "{}", csv_row(scene, *member, r));
+            }
         }
     }
     std::fs::write(out.join("stability.csv"), scsv).map_err(|e| StudyError::io(out, e))?;
-    let _ = writeln!(md, "\nNumbers: [hydrostatic.csv](hydrostatic.csv), [dam_break.csv](dam_break.csv), [viscous.csv](viscous.csv), [stability.csv](stability.csv).");
+    let _ = writeln!(md, "\nNumbers: [hydrostatic.csv](hydrostatic.csv), [dam_break.csv](dam_break.csv), [viscous.csv](viscous.csv), [stability.csv](stability.csv) (one row per member).");
     Ok(())
 }
 
-const HEADER: &str = "| case | variant | particles | steps | redone steps | fluid start → end (+ removed) | max close pairs | behind a wall face (deepest, l0) | status |\n|---|---|---|---|---|---|---|---|---|";
-const CSV_HEADER: &str = "case,variant,particles,steps,rejected_steps,fluid_start,fluid_end,removed,max_close_pairs,inside_walls,max_penetration_l0,wall_seconds,diverged\n";
+const HEADER: &str = "| case | variant | particles | members completed | steps (mean) | redone steps (all members) | fluid start → end (+ removed) | max close pairs | behind a wall face (deepest, l0) | status |\n|---|---|---|---|---|---|---|---|---|---|";
+const CSV_HEADER: &str = "case,variant,member,particles,steps,rejected_steps,fluid_start,fluid_end,removed,max_close_pairs,inside_walls,max_penetration_l0,wall_seconds,diverged\n";
 
 /// The hard cases: label, scene file, overrides.
 pub fn cases() -> Vec<(&'static str, &'static str, Vec<String>)> {
@@ -87,34 +139,52 @@ pub fn cases() -> Vec<(&'static str, &'static str, Vec<String>)> {
     ]
 }
 
-/// The columns the table and the CSV share, in their order.
-fn counts(r: &RunInfo) -> [String; 7] {
-    [
-        r.variant.clone(),
-        r.particles.to_string(),
-        r.steps.to_string(),
-        r.rejected_steps.to_string(),
-        r.fluid_start.to_string(),
-        r.fluid_end.to_string(),
-        r.removed.to_string(),
-    ]
-}
-
-fn row(label: &str, r: &RunInfo) -> String {
-    let [variant, particles, steps, redone, start, end, removed] = counts(r);
+/// One table row for the members of a case and variant: the worst
+/// member's counts, the mean step count, how many completed.
+fn row(label: &str, runs: &[&RunInfo]) -> String {
+    let Some(first) = runs.first() else {
+        return format!("| {label} | – | – | 0 of 0 | – | – | – | – | – | – |");
+    };
+    let n = runs.len();
+    let completed = runs.iter().filter(|r| r.diverged.is_none()).count();
+    let steps = runs.iter().map(|r| r.steps as f64).sum::<f64>() / n as f64;
+    let redone: u64 = runs.iter().map(|r| r.rejected_steps).sum();
+    let end = runs.iter().map(|r| r.fluid_end).min().unwrap_or(0);
+    let removed = runs.iter().map(|r| r.removed).max().unwrap_or(0);
+    let close = runs.iter().map(|r| r.max_close_pairs).max().unwrap_or(0);
+    let inside = runs.iter().map(|r| r.inside_walls).max().unwrap_or(0);
+    let deepest = runs.iter().map(|r| r.max_penetration).fold(0.0, f64::max);
+    let status = match runs.iter().find(|r| r.diverged.is_some()) {
+        None => "completed".to_string(),
+        Some(r) if n == 1 => status(r),
+        Some(r) => format!(
+            "**{} of {n} diverged**, first: {}",
+            n - completed,
+            r.diverged
+                .as_deref()
+                .unwrap_or("")
+                .chars()
+                .take(120)
+                .collect::<String>()
+        ),
+    };
     format!(
-        "| {label} | {variant} | {particles} | {steps} | {redone} | {start} → {end} (+ {removed}) | {} | {} ({:.2}) | {} |",
-        r.max_close_pairs,
-        r.inside_walls,
-        r.max_penetration,
-        status(r)
+        "| {label} | {} | {} | {completed} of {n} | {steps:.0} | {redone} | {} → {end} (+ {removed}) | {close} | {inside} ({deepest:.2}) | {status} |",
+        first.variant, first.particles, first.fluid_start,
     )
 }
 
-fn csv_row(scene: &str, r: &RunInfo) -> String {
+fn csv_row(scene: &str, member: Option<u32>, r: &RunInfo) -> String {
     format!(
-        "{scene},{},{},{},{},{},{}",
-        counts(r).join(","),
+        "{scene},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        r.variant,
+        member.map_or(0, |m| m),
+        r.particles,
+        r.steps,
+        r.rejected_steps,
+        r.fluid_start,
+        r.fluid_end,
+        r.removed,
         r.max_close_pairs,
         r.inside_walls,
         r.max_penetration,
@@ -123,11 +193,15 @@ fn csv_row(scene: &str, r: &RunInfo) -> String {
     )
 }
 
-/// The hard cases with their scenes built: label, scene file, scene.
-fn built_cases() -> Result<Vec<(&'static str, &'static str, Scene)>, StudyError> {
+/// The hard cases with their scenes built (a bad override fails before any
+/// run): label, scene file, overrides, scene.
+fn built_cases() -> Result<Vec<(&'static str, &'static str, Vec<String>, Scene)>, StudyError> {
     cases()
         .into_iter()
-        .map(|(label, scene, sets)| Ok((label, scene, build(scene, &sets)?)))
+        .map(|(label, scene, sets)| {
+            let s = build(scene, &sets)?;
+            Ok((label, scene, sets, s))
+        })
         .collect()
 }
 
@@ -135,9 +209,9 @@ fn built_cases() -> Result<Vec<(&'static str, &'static str, Scene)>, StudyError>
 /// (`mpslab hard-cases`: a quick look before a full `validate`).
 pub fn print(variants: &[VariantConfig]) -> Result<(), StudyError> {
     println!("{HEADER}");
-    for (label, _, s) in built_cases()? {
+    for (label, _, _, s) in built_cases()? {
         for v in variants {
-            println!("{}", row(label, &stability_run(&s, v)?));
+            println!("{}", row(label, &[&stability_run(&s, v)?]));
         }
     }
     Ok(())

@@ -89,7 +89,10 @@ impl Section {
 
     /// Whether the section runs every case as an ensemble of members.
     fn ensembles(self) -> bool {
-        matches!(self, Section::Bore | Section::WallPressure)
+        matches!(
+            self,
+            Section::HardCases | Section::Bore | Section::WallPressure
+        )
     }
 
     fn file(self, out: &Path) -> PathBuf {
