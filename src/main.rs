@@ -82,12 +82,13 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Members of each ensemble, in the sections that run ensembles
-        /// (the bore, the far-wall pressure); 1: single unperturbed runs.
+        /// (the hard cases, the bore, the far-wall pressure); 1: single
+        /// unperturbed runs.
         #[arg(long, default_value_t = 5)]
         ensemble: u32,
         /// Runs side by side, each on threads / jobs threads, in the
-        /// sections that share their runs out (the bore, the far-wall
-        /// pressure). Results do not
+        /// sections that share their runs out (the hard cases, the bore,
+        /// the far-wall pressure). Results do not
         /// depend on it; runtimes do.
         #[arg(long, default_value_t = 1)]
         jobs: usize,
