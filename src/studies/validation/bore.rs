@@ -13,7 +13,7 @@
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
 pub use super::section::Verdict;
-use super::section::{colour, Ctx, Depth};
+use super::section::{colour, ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing};
 use crate::config::scene::GeometryConfig;
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -21,7 +21,6 @@ use crate::observe::{ObserveError, Observer};
 use crate::report::plot::{self, Line, Markers};
 use crate::sim::Simulation;
 use crate::studies::depth::{depth_profile, DepthParams};
-use crate::studies::jobs::{side_by_side, threads_each};
 use crate::studies::series::{median, slope};
 use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
@@ -279,15 +278,11 @@ impl BoreSummary {
 
     /// How the members ended, in a cell.
     pub fn status(&self) -> String {
-        match &self.first_divergence {
-            None => "completed".into(),
-            Some(m) => format!(
-                "**{} of {} diverged**, first: {}",
-                self.members - self.completed,
-                self.members,
-                m.chars().take(120).collect::<String>()
-            ),
-        }
+        ensemble_status(
+            self.members,
+            self.completed,
+            self.first_divergence.as_deref(),
+        )
     }
 }
 
@@ -350,39 +345,32 @@ pub(super) fn section(
     // Finest first: workers take the next run as they finish.
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
-    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
-    let threads_each = threads_each(rayon::current_num_threads(), jobs);
-    log(&format!(
-        "bore: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
-        tasks.len(),
-        seeds.len()
-    ));
-    let started = std::time::Instant::now();
-    let done = side_by_side(order.len(), jobs, threads_each, |k| {
-        let t = tasks[order[k]];
-        let v = &ctx.vs[t.variant].1;
-        let b = bore(v, t.ratio, t.l0, &member_overrides(t.member))?;
-        eprintln!(
-            "[{:7.1} s] bore h1/h0 = {} {} l0 = {:.4} member {}: {:.0} s{}",
-            started.elapsed().as_secs_f64(),
-            t.ratio,
-            v.name,
-            t.l0,
-            t.member.map_or("–".into(), |m| m.to_string()),
-            b.run.wall_seconds,
-            if b.run.diverged.is_some() {
-                ", diverged"
-            } else {
-                ""
-            }
-        );
-        Ok(b)
-    })?;
-    let mut runs: Vec<Option<Bore>> = (0..tasks.len()).map(|_| None).collect();
-    for (k, b) in order.iter().zip(done) {
-        runs[*k] = Some(b);
-    }
-    let runs: Vec<Bore> = runs.into_iter().map(|b| b.expect("every run")).collect();
+    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+        ctx,
+        "bore",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let t = tasks[k];
+            bore(
+                &ctx.vs[t.variant].1,
+                t.ratio,
+                t.l0,
+                &member_overrides(t.member),
+            )
+        },
+        |k, b| {
+            let t = tasks[k];
+            format!(
+                "h1/h0 = {} {} l0 = {:.4} {}",
+                t.ratio,
+                ctx.vs[t.variant].1.name,
+                t.l0,
+                progress(t.member, &b.run)
+            )
+        },
+    )?;
 
     let _ = writeln!(md, "## 6. Dam break onto a wet bed (bore)\n");
     let _ = writeln!(

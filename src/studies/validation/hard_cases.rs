@@ -2,10 +2,9 @@
 //! the long still-water run and the drop.
 
 use super::case::{build, stability_run, RunInfo};
-use super::section::{status, Ctx};
+use super::section::{ensemble_status, progress, run_side_by_side, status, Ctx};
 use crate::config::VariantConfig;
 use crate::scene::Scene;
-use crate::studies::jobs::{side_by_side, threads_each};
 use crate::studies::spread::{member_overrides, members, PERTURBATION};
 use crate::studies::StudyError;
 use std::fmt::Write as _;
@@ -61,34 +60,25 @@ pub(super) fn section(
             tasks.extend(seeds.iter().map(|&m| (c, v, m)));
         }
     }
-    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
-    let threads_each = threads_each(rayon::current_num_threads(), jobs);
-    log(&format!(
-        "hard cases: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
-        tasks.len(),
-        seeds.len()
-    ));
-    let started = std::time::Instant::now();
-    let runs = side_by_side(tasks.len(), jobs, threads_each, |k| {
-        let (c, v, member) = tasks[k];
-        let (_, scene, sets, _) = &built[c];
-        let mut all = sets.clone();
-        all.extend(member_overrides(member));
-        let r = stability_run(&build(scene, &all)?, &vs[v].1)?;
-        eprintln!(
-            "[{:7.1} s] hard case {scene} {} member {}: {:.0} s{}",
-            started.elapsed().as_secs_f64(),
-            vs[v].1.name,
-            member.map_or("–".into(), |m| m.to_string()),
-            r.wall_seconds,
-            if r.diverged.is_some() {
-                ", diverged"
-            } else {
-                ""
-            }
-        );
-        Ok(r)
-    })?;
+    let order: Vec<usize> = (0..tasks.len()).collect();
+    let (runs, _) = run_side_by_side(
+        ctx,
+        "hard case",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let (c, v, member) = tasks[k];
+            let (_, scene, sets, _) = &built[c];
+            let mut all = sets.clone();
+            all.extend(member_overrides(member));
+            stability_run(&build(scene, &all)?, &vs[v].1)
+        },
+        |k, r| {
+            let (c, v, member) = tasks[k];
+            format!("{} {} {}", built[c].1, vs[v].1.name, progress(member, r))
+        },
+    )?;
     let mut scsv = String::from(CSV_HEADER);
     for (c, (label, scene, _, _)) in built.iter().enumerate() {
         for v in 0..vs.len() {
@@ -155,18 +145,8 @@ fn row(label: &str, runs: &[&RunInfo]) -> String {
     let inside = runs.iter().map(|r| r.inside_walls).max().unwrap_or(0);
     let deepest = runs.iter().map(|r| r.max_penetration).fold(0.0, f64::max);
     let status = match runs.iter().find(|r| r.diverged.is_some()) {
-        None => "completed".to_string(),
         Some(r) if n == 1 => status(r),
-        Some(r) => format!(
-            "**{} of {n} diverged**, first: {}",
-            n - completed,
-            r.diverged
-                .as_deref()
-                .unwrap_or("")
-                .chars()
-                .take(120)
-                .collect::<String>()
-        ),
+        first => ensemble_status(n, completed, first.and_then(|r| r.diverged.as_deref())),
     };
     format!(
         "| {label} | {} | {} | {completed} of {n} | {steps:.0} | {redone} | {} → {end} (+ {removed}) | {close} | {inside} ({deepest:.2}) | {status} |",

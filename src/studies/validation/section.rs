@@ -5,7 +5,9 @@ use super::case::RunInfo;
 use crate::config::VariantConfig;
 use crate::math::Real;
 use crate::report::plot::PALETTE;
+use crate::studies::jobs::{side_by_side, threads_each};
 use crate::studies::spread::Spread;
+use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
@@ -60,6 +62,82 @@ pub(super) fn status(r: &RunInfo) -> String {
         None => "completed".into(),
         Some(m) => format!("**diverged**: {}", m.chars().take(120).collect::<String>()),
     }
+}
+
+/// How the members of an ensemble ended, in a cell: `completed`, or how
+/// many of them diverged and the first one's reason.
+pub(super) fn ensemble_status(members: usize, completed: usize, first: Option<&str>) -> String {
+    match first {
+        None => "completed".into(),
+        Some(m) => format!(
+            "**{} of {members} diverged**, first: {}",
+            members - completed,
+            m.chars().take(120).collect::<String>()
+        ),
+    }
+}
+
+/// How a section's runs were shared out: `jobs` side by side on
+/// `threads_each` threads each.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Sharing {
+    pub jobs: usize,
+    pub threads_each: usize,
+}
+
+/// Run a section's runs `ctx.jobs` side by side: run `order[0]` first,
+/// then `order[1]`, … (workers take the next as they finish, so put the
+/// longest first). Logs the plan, prints `label` of each run as it
+/// finishes, and returns the results in run-index order.
+pub(super) fn run_side_by_side<T: Send>(
+    ctx: &Ctx,
+    what: &str,
+    members: usize,
+    order: &[usize],
+    log: &mut dyn FnMut(&str),
+    run: impl Fn(usize) -> Result<T, StudyError> + Sync,
+    label: impl Fn(usize, &T) -> String + Sync,
+) -> Result<(Vec<T>, Sharing), StudyError> {
+    let count = order.len();
+    let jobs = ctx.jobs.clamp(1, count.max(1));
+    let threads_each = threads_each(rayon::current_num_threads(), jobs);
+    log(&format!(
+        "{what}: {count} runs ({members} member(s) per case), {jobs} side by side on {threads_each} thread(s) each"
+    ));
+    let started = std::time::Instant::now();
+    let done = side_by_side(count, jobs, threads_each, |k| {
+        let r = run(order[k])?;
+        eprintln!(
+            "[{:7.1} s] {what} {}",
+            started.elapsed().as_secs_f64(),
+            label(order[k], &r)
+        );
+        Ok(r)
+    })?;
+    let mut runs: Vec<Option<T>> = (0..count).map(|_| None).collect();
+    for (&k, r) in order.iter().zip(done) {
+        runs[k] = Some(r);
+    }
+    let runs = runs
+        .into_iter()
+        .map(|r| r.expect("order is a permutation of the runs"))
+        .collect();
+    Ok((runs, Sharing { jobs, threads_each }))
+}
+
+/// The end of a run's progress line: its member, wall time and whether it
+/// diverged.
+pub(super) fn progress(member: Option<u32>, r: &RunInfo) -> String {
+    format!(
+        "member {}: {:.0} s{}",
+        member.map_or("–".into(), |m| m.to_string()),
+        r.wall_seconds,
+        if r.diverged.is_some() {
+            ", diverged"
+        } else {
+            ""
+        }
+    )
 }
 
 /// A target against an ensemble: met or missed beyond the members' spread,

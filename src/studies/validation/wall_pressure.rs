@@ -16,14 +16,15 @@
 
 use super::case::{build, run_case, RunInfo};
 use super::reference::lobovsky_pressure;
-use super::section::{colour, Ctx, Depth, Verdict};
+use super::section::{
+    colour, ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict,
+};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
 use crate::observe::{ObserveError, Observer};
 use crate::probes::ProbeConfig;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::sim::Simulation;
-use crate::studies::jobs::{side_by_side, threads_each};
 use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
@@ -253,38 +254,26 @@ pub(super) fn section(
     // Finest first: workers take the next run as they finish.
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
-    let jobs = ctx.jobs.clamp(1, tasks.len().max(1));
-    let threads_each = threads_each(rayon::current_num_threads(), jobs);
-    log(&format!(
-        "wall pressure: {} runs ({} member(s) per case), {jobs} side by side on {threads_each} thread(s) each",
-        tasks.len(),
-        seeds.len()
-    ));
-    let started = std::time::Instant::now();
-    let done = side_by_side(order.len(), jobs, threads_each, |k| {
-        let t = tasks[order[k]];
-        let v = &vs[t.variant].1;
-        let r = wall_pressure(v, t.l0, end, &member_overrides(t.member))?;
-        eprintln!(
-            "[{:7.1} s] lobovsky {} l0 = {:.5} member {}: {:.0} s{}",
-            started.elapsed().as_secs_f64(),
-            v.name,
-            t.l0,
-            t.member.map_or("–".into(), |m| m.to_string()),
-            r.run.wall_seconds,
-            if r.run.diverged.is_some() {
-                ", diverged"
-            } else {
-                ""
-            }
-        );
-        Ok(r)
-    })?;
-    let mut runs: Vec<Option<WallPressure>> = (0..tasks.len()).map(|_| None).collect();
-    for (k, r) in order.iter().zip(done) {
-        runs[*k] = Some(r);
-    }
-    let runs: Vec<WallPressure> = runs.into_iter().map(|r| r.expect("every run")).collect();
+    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+        ctx,
+        "wall pressure",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let t = tasks[k];
+            wall_pressure(&vs[t.variant].1, t.l0, end, &member_overrides(t.member))
+        },
+        |k, r| {
+            let t = tasks[k];
+            format!(
+                "lobovsky {} l0 = {:.5} {}",
+                vs[t.variant].1.name,
+                t.l0,
+                progress(t.member, &r.run)
+            )
+        },
+    )?;
 
     let _ = writeln!(
         md,
@@ -328,15 +317,7 @@ pub(super) fn section(
                 .map(|(_, r)| *r)
                 .collect();
             let diverged = mine.iter().find_map(|(_, r)| r.run.diverged.clone());
-            let status = match &diverged {
-                None => "completed".to_string(),
-                Some(m) => format!(
-                    "**{} of {} diverged**, first: {}",
-                    mine.len() - completed.len(),
-                    mine.len(),
-                    m.chars().take(120).collect::<String>()
-                ),
-            };
+            let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
             let wall = Spread::of(mine.iter().map(|(_, r)| r.run.wall_seconds)).mean;
             let removed = mine.iter().map(|(_, r)| r.run.removed).max().unwrap_or(0);
             for sensor in [1, 3] {
