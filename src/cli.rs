@@ -361,8 +361,13 @@ pub fn still_water_command(
     l0: f64,
     end: f64,
     lattice: &str,
+    sets: &[String],
 ) -> Result<ExitCode, CliError> {
     use crate::kernel::Lattice;
+    let overrides: Vec<Override> = sets
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<_, _>>()?;
     let lattice = match lattice {
         "square" => Lattice::Square,
         "hexagonal" => Lattice::Hexagonal,
@@ -378,8 +383,8 @@ pub fn still_water_command(
     println!("| variant | c (m/s) | mean error | p/p_ref − 1 | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | wall s | status |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for path in variants {
-        let v = crate::config::load_variant(path, &[])?;
-        let h = crate::studies::validation::hydrostatic::hydrostatic(&v, lattice, l0, end)?;
+        let v = crate::config::load_variant(path, &overrides)?;
+        let h = crate::studies::validation::hydrostatic::hydrostatic(&v, lattice, l0, end, sets)?;
         let late: Vec<f64> = h
             .series
             .iter()

@@ -82,12 +82,12 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Members of each ensemble, in the sections that run ensembles
-        /// (the hard cases, the bore, the far-wall pressure); 1: single
-        /// unperturbed runs.
+        /// (the dam breaks, the hard cases, the bore, the far-wall
+        /// pressure); 1: single unperturbed runs.
         #[arg(long, default_value_t = 5)]
         ensemble: u32,
         /// Runs side by side, each on threads / jobs threads, in the
-        /// sections that share their runs out (the hard cases, the bore,
+        /// sections that share their runs out (the dam breaks, the hard cases, the bore,
         /// the far-wall pressure). Results do not
         /// depend on it; runtimes do.
         #[arg(long, default_value_t = 1)]
@@ -107,6 +107,11 @@ enum Command {
         /// Start lattice: square or hexagonal.
         #[arg(long, default_value = "square")]
         lattice: String,
+        /// Override a setting of the tank scene or of every variant:
+        /// [scene.|variant.]key.path=value (repeatable), e.g.
+        /// effects.collision={} for the variant's stabilisation.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// The Lobovsky dam break's far-wall pressure for the given variants (no report).
     WallPressure {
@@ -303,7 +308,8 @@ fn dispatch(cmd: Command) -> Result<ExitCode, CliError> {
             l0,
             end,
             lattice,
-        } => cli::still_water_command(&variants, l0, end, &lattice),
+            sets,
+        } => cli::still_water_command(&variants, l0, end, &lattice, &sets),
         Command::WallPressure { variants, l0 } => cli::wall_pressure_command(&variants, l0),
         Command::Bore {
             variants,

@@ -130,7 +130,7 @@ fn explicit_viscosity_beyond_its_limit_is_refused() {
 #[test]
 fn hydrostatic_tank_keeps_the_hydrostatic_pressure() {
     let v = variant("wendland_wide", &[]);
-    let h = cases::hydrostatic(&v, Lattice::Square, 0.05, 2.0).unwrap();
+    let h = cases::hydrostatic(&v, Lattice::Square, 0.05, 2.0, &[]).unwrap();
     println!(
         "mean {:.2} %, sigma {:.2} %, L2 {:.2} %, max speed {:.3}, flatness {:.2} l0",
         100.0 * h.bottom_mean_error,
@@ -164,7 +164,7 @@ fn hydrostatic_tank_keeps_the_hydrostatic_pressure() {
 fn dam_break_front_matches_martin_moyce_and_stays_behind_ritter() {
     for name in ["textbook", "fast"] {
         let v = variant(name, &[]);
-        let d = cases::dam_break("dam_break", &v, Some(0.146 / 20.0), Some(0.27)).unwrap();
+        let d = cases::dam_break("dam_break", &v, Some(0.146 / 20.0), Some(0.27), &[]).unwrap();
         let mm = d.vs_martin_moyce;
         let ko = d.vs_ko_mps.unwrap();
         println!(
@@ -406,7 +406,7 @@ fn dam_break_impact_and_plunging_jet_stay_stable() {
 #[test]
 fn symmetric_gradient_keeps_still_water_from_gaining_speed() {
     let growth = |name: &str| {
-        let h = cases::hydrostatic(&variant(name, &[]), Lattice::Square, 0.05, 2.0).unwrap();
+        let h = cases::hydrostatic(&variant(name, &[]), Lattice::Square, 0.05, 2.0, &[]).unwrap();
         assert!(h.run.diverged.is_none(), "{name}: {:?}", h.run.diverged);
         let mean = |a: f64, b: f64| {
             let v: Vec<f64> = h
@@ -447,7 +447,7 @@ fn symmetric_gradient_keeps_still_water_from_gaining_speed() {
 #[test]
 fn hexagonal_lattice_with_symmetric_gradient_keeps_still_water_still() {
     let run = |name: &str, lattice: Lattice| {
-        let h = cases::hydrostatic(&variant(name, &[]), lattice, 0.05, 2.0).unwrap();
+        let h = cases::hydrostatic(&variant(name, &[]), lattice, 0.05, 2.0, &[]).unwrap();
         assert!(h.run.diverged.is_none(), "{name}: {:?}", h.run.diverged);
         println!(
             "{name} on {}: max {:.4}, RMS {:.4} √(gH); mean error {:.2} %, σ {:.3} %",

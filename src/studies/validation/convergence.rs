@@ -5,6 +5,7 @@ use super::dam_break::DamBreak;
 use super::hydrostatic::{Hydrostatic, LATTICES};
 use super::section::{pct, Ctx, Depth};
 use crate::math::Real;
+use crate::studies::spread::Spread;
 use crate::studies::StudyError;
 use std::fmt::Write as _;
 
@@ -79,6 +80,41 @@ fn order(h: &[(Real, Real)]) -> Real {
     sxy / sxx
 }
 
+/// One spacing of a convergence row: the mean error of the members that
+/// completed, and how many did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Point {
+    l0: Real,
+    error: Real,
+    completed: usize,
+    members: usize,
+}
+
+impl Point {
+    /// Group (l0, error, diverged) runs by spacing, in the order the
+    /// spacings first appear.
+    fn by_spacing(runs: &[(Real, Real, bool)]) -> Vec<Point> {
+        let mut l0s: Vec<Real> = Vec::new();
+        for r in runs {
+            if !l0s.contains(&r.0) {
+                l0s.push(r.0);
+            }
+        }
+        l0s.into_iter()
+            .map(|l0| {
+                let at: Vec<&(Real, Real, bool)> = runs.iter().filter(|r| r.0 == l0).collect();
+                let ok: Vec<Real> = at.iter().filter(|r| !r.2).map(|r| r.1).collect();
+                Point {
+                    l0,
+                    error: Spread::of(ok.iter().copied()).mean,
+                    completed: ok.len(),
+                    members: at.len(),
+                }
+            })
+            .collect()
+    }
+}
+
 /// Section 4 of the report: the convergence table over the resolutions run.
 pub(super) fn section(
     ctx: &Ctx,
@@ -98,31 +134,42 @@ pub(super) fn section(
         let _ = writeln!(
             md,
             "Error against particle spacing, and the observed order p of error ∝ l0^p (least-squares fit over the \
-             resolutions that completed; a diverged run has no error and is marked). Against the experiment the \
+             resolutions where any member completed; each error is the mean over the members that completed, a \
+             diverged member has no error and is counted). Against the experiment the \
              dam-break error levels off near 3 %: that is the experiment's own scatter and the front definition, not \
              discretisation error, so the table also gives the self-convergence of the front curve: the RMS of \
              Z(T) − Z_finest(T) for T ≤ 3 at the two coarser spacings, and the order p that fits \
-             d(l0) = C (l0^p − l0_finest^p).\n"
+             d(l0) = C (l0^p − l0_finest^p) (each member against the same member at the finest spacing, \
+             averaged over the members complete at both).\n"
         );
         let _ = writeln!(
             md,
             "| case | variant | l0 → error | observed order |\n|---|---|---|---|"
         );
-        // One row: each spacing's error (or "diverged") and the order fitted
-        // over the runs that completed. Points are (l0, error, diverged).
-        let row = |md: &mut String,
-                   case: &str,
-                   variant: &str,
-                   pts: &[(Real, Real, bool)],
-                   digits: usize| {
-            let fit: Vec<(Real, Real)> = pts.iter().filter(|p| !p.2).map(|p| (p.0, p.1)).collect();
+        // One row: each spacing's error (the mean over the members that
+        // completed, with how many diverged) and the order fitted over the
+        // spacings where any completed.
+        let row = |md: &mut String, case: &str, variant: &str, pts: &[Point], digits: usize| {
+            let fit: Vec<(Real, Real)> = pts
+                .iter()
+                .filter(|p| p.completed > 0)
+                .map(|p| (p.l0, p.error))
+                .collect();
             let cells: Vec<String> = pts
                 .iter()
-                .map(|&(l, e, diverged)| {
-                    if diverged {
+                .map(|p| {
+                    let l = p.l0;
+                    if p.completed == 0 {
                         format!("{l:.digits$}: diverged")
+                    } else if p.completed < p.members {
+                        format!(
+                            "{l:.digits$}: {} ({} of {} diverged)",
+                            pct(p.error),
+                            p.members - p.completed,
+                            p.members
+                        )
                     } else {
-                        format!("{l:.digits$}: {}", pct(e))
+                        format!("{l:.digits$}: {}", pct(p.error))
                     }
                 })
                 .collect();
@@ -135,13 +182,13 @@ pub(super) fn section(
         };
         for (_, name) in vs.iter() {
             for lattice in LATTICES {
-                let pts: Vec<(Real, Real, bool)> = hydro
+                let runs: Vec<(Real, Real, bool)> = hydro
                     .iter()
                     .filter(|(n, h)| n == &name.name && h.lattice == lattice)
                     .map(|(_, h)| (h.run.l0, h.profile_l2, h.run.diverged.is_some()))
                     .collect();
                 let case = format!("hydrostatic, {} (L2 of p)", lattice.name());
-                row(md, &case, &name.name, &pts, 4);
+                row(md, &case, &name.name, &Point::by_spacing(&runs), 4);
             }
         }
         for scene in ["dam_break", "dam_break_martin_moyce"] {
@@ -151,28 +198,46 @@ pub(super) fn section(
                     .filter(|(n, d)| n == &name.name && d.scene == scene)
                     .map(|(_, d)| d)
                     .collect();
-                let pts: Vec<(Real, Real, bool)> = ds
+                let runs: Vec<(Real, Real, bool)> = ds
                     .iter()
                     .map(|d| {
-                        let e = d.vs_martin_moyce.rms_shifted;
-                        (d.run.l0, e, d.run.diverged.is_some())
+                        (
+                            d.run.l0,
+                            d.vs_martin_moyce.rms_shifted,
+                            d.run.diverged.is_some(),
+                        )
                     })
                     .collect();
+                let pts = Point::by_spacing(&runs);
                 let case = format!("{scene} (front vs M&M, shifted RMS)");
                 row(md, &case, &name.name, &pts, 5);
-                if let Some((finest, coarser)) = ds.split_last() {
-                    if finest.run.diverged.is_none() && coarser.len() >= 2 {
-                        let d: Vec<(Real, Real)> = coarser
-                            .iter()
-                            .map(|c| (c.run.l0, curve_distance(&c.front, &finest.front, 3.0)))
-                            .collect();
-                        let p = self_order(&d, finest.run.l0);
+                // Self-convergence: each member's front against the same
+                // member's at the finest spacing, averaged over the members
+                // complete at both.
+                if let Some((finest, coarser)) = pts.split_last() {
+                    let at = |l0: Real| -> Vec<&DamBreak> {
+                        ds.iter().copied().filter(|d| d.run.l0 == l0).collect()
+                    };
+                    let fine = at(finest.l0);
+                    let d: Vec<(Real, Real)> = coarser
+                        .iter()
+                        .map(|c| {
+                            let dist =
+                                Spread::of(at(c.l0).iter().zip(&fine).filter_map(|(a, b)| {
+                                    (a.run.diverged.is_none() && b.run.diverged.is_none())
+                                        .then(|| curve_distance(&a.front, &b.front, 3.0))
+                                }));
+                            (c.l0, dist.mean)
+                        })
+                        .collect();
+                    if d.len() >= 2 && d.iter().all(|p| p.1.is_finite()) {
+                        let p = self_order(&d, finest.l0);
                         let cells: Vec<String> =
                             d.iter().map(|(l, e)| format!("{l:.5}: {e:.3}")).collect();
                         let _ = writeln!(
                             md,
                             "| {scene} (front, RMS of Z − Z at l0 = {:.5}) | {} | {} | {} |",
-                            finest.run.l0,
+                            finest.l0,
                             name.name,
                             cells.join(", "),
                             if p.is_finite() {
@@ -194,4 +259,27 @@ pub(super) fn section(
     }
 
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_average_the_completed_members_of_each_spacing() {
+        let runs = [
+            (0.02, 0.10, false),
+            (0.02, 0.30, false),
+            (0.01, 0.05, false),
+            (0.01, Real::NAN, true),
+            (0.005, Real::NAN, true),
+        ];
+        let p = Point::by_spacing(&runs);
+        assert_eq!(p.len(), 3);
+        assert_eq!((p[0].l0, p[0].completed, p[0].members), (0.02, 2, 2));
+        approx::assert_relative_eq!(p[0].error, 0.2, epsilon = 1e-12);
+        assert_eq!((p[1].error, p[1].completed, p[1].members), (0.05, 1, 2));
+        assert_eq!((p[2].completed, p[2].members), (0, 1));
+        assert!(p[2].error.is_nan());
+    }
 }

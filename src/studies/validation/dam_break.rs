@@ -2,7 +2,7 @@
 //! Martin & Moyce (1952) and Koshizuka & Oka (1996), and the Ritter bound.
 
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{pct, status, Ctx, Depth};
+use super::section::{ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict};
 use super::{analytic, reference};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -10,6 +10,7 @@ use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::sim::Simulation;
+use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -141,21 +142,25 @@ impl Observer for FrontWatch {
     }
 }
 
-/// Run a dam break scene (`dam_break` for Koshizuka & Oka, `dam_break_martin_moyce`).
+/// Run a dam break scene (`dam_break` for Koshizuka & Oka,
+/// `dam_break_martin_moyce`), with further scene overrides `sets` (an
+/// ensemble member's perturbation).
 pub fn dam_break(
     scene_name: &str,
     variant: &VariantConfig,
     l0: Option<Real>,
     end_time: Option<Real>,
+    sets: &[String],
 ) -> Result<DamBreak, StudyError> {
-    let mut sets = Vec::new();
+    let mut all = Vec::new();
     if let Some(l) = l0 {
-        sets.push(format!("l0={l}"));
+        all.push(format!("l0={l}"));
     }
     if let Some(t) = end_time {
-        sets.push(format!("end_time={t}"));
+        all.push(format!("end_time={t}"));
     }
-    let scene = build(scene_name, &sets)?;
+    all.extend_from_slice(sets);
+    let scene = build(scene_name, &all)?;
     let a = match &scene.config.geometry {
         crate::config::scene::GeometryConfig::Blocks(b) => b.fluid[0].max[0] - b.fluid[0].min[0],
         _ => {
@@ -207,7 +212,68 @@ pub fn dam_break(
     })
 }
 
-/// Section 2 of the report: both dam breaks, every variant, every spacing.
+/// One run of the section: a scene, a variant, a spacing and a member.
+#[derive(Clone, Copy, Debug)]
+struct Task {
+    scene: &'static str,
+    variant: usize,
+    l0: Real,
+    member: Option<u32>,
+}
+
+/// The dam-break scenes of the section.
+const SCENES: [&str; 2] = ["dam_break", "dam_break_martin_moyce"];
+
+/// An ensemble's figures: each error's spread over the completed members.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct DamBreakSummary {
+    pub mm_rms_raw: Spread,
+    pub mm_rms_shifted: Spread,
+    pub mm_max_shifted: Spread,
+    pub shift: Spread,
+    pub ko_experiment: Spread,
+    pub ko_mps: Spread,
+    pub height: Spread,
+    /// The largest over the members.
+    pub ritter_excess: Real,
+    pub energy_rise: Real,
+}
+
+impl DamBreakSummary {
+    /// The spreads over `members` (completed runs only; None when none completed).
+    pub(super) fn of(members: &[&DamBreak]) -> Option<Self> {
+        if members.is_empty() {
+            return None;
+        }
+        let of = |f: &dyn Fn(&DamBreak) -> Real| Spread::of(members.iter().map(|d| f(d)));
+        let most = |f: &dyn Fn(&DamBreak) -> Real| {
+            members
+                .iter()
+                .map(|d| f(d))
+                .fold(Real::NEG_INFINITY, Real::max)
+        };
+        Some(Self {
+            mm_rms_raw: of(&|d| d.vs_martin_moyce.rms_raw),
+            mm_rms_shifted: of(&|d| d.vs_martin_moyce.rms_shifted),
+            mm_max_shifted: of(&|d| d.vs_martin_moyce.max_shifted),
+            shift: of(&|d| d.vs_martin_moyce.shift),
+            ko_experiment: of(&|d| d.vs_ko_experiment.map_or(Real::NAN, |c| c.rms_shifted)),
+            ko_mps: of(&|d| d.vs_ko_mps.map_or(Real::NAN, |c| c.rms_raw)),
+            height: of(&|d| d.height_vs_martin_moyce.rms_shifted),
+            ritter_excess: most(&|d| d.ritter_excess),
+            energy_rise: most(&|d| d.energy_rise),
+        })
+    }
+
+    /// The target: the front within 5 % of Martin & Moyce with shift
+    /// (shifted RMS), judged on the spread.
+    pub(super) fn verdict(&self) -> Verdict {
+        Verdict::within(&self.mm_rms_shifted, 0.05)
+    }
+}
+
+/// Section 2 of the report: both dam breaks, every variant, every spacing,
+/// each an ensemble. Returns every member's run (convergence reads them).
 pub(super) fn section(
     ctx: &Ctx,
     md: &mut String,
@@ -223,6 +289,69 @@ pub(super) fn section(
         Depth::Quick => vec![0.05715 / 20.0],
         Depth::Full => vec![0.05715 / 20.0, 0.05715 / 30.0, 0.05715 / 40.0],
     };
+    let l0s_of = |scene: &str| {
+        if scene == "dam_break" {
+            &ko_l0s
+        } else {
+            &mm_l0s
+        }
+    };
+    let seeds = members(ctx.ensemble);
+    let mut tasks: Vec<Task> = Vec::new();
+    for scene in SCENES {
+        for v in 0..vs.len() {
+            for &l0 in l0s_of(scene) {
+                for &member in &seeds {
+                    tasks.push(Task {
+                        scene,
+                        variant: v,
+                        l0,
+                        member,
+                    });
+                }
+            }
+        }
+    }
+    // The finest spacings (relative to the column) first.
+    let column = |t: &Task| {
+        if t.scene == "dam_break" {
+            0.146
+        } else {
+            0.05715
+        }
+    };
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| {
+        (tasks[a].l0 / column(&tasks[a])).total_cmp(&(tasks[b].l0 / column(&tasks[b])))
+    });
+    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+        ctx,
+        "dam break",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let t = tasks[k];
+            dam_break(
+                t.scene,
+                &vs[t.variant].1,
+                Some(t.l0),
+                None,
+                &member_overrides(t.member),
+            )
+        },
+        |k, r| {
+            let t = tasks[k];
+            format!(
+                "{} {} l0 = {:.5} {}",
+                t.scene,
+                vs[t.variant].1.name,
+                t.l0,
+                progress(t.member, &r.run)
+            )
+        },
+    )?;
+
     let _ = writeln!(md, "## 2. Dam break\n");
     let _ = writeln!(
         md,
@@ -230,74 +359,103 @@ pub(super) fn section(
          τ = t √(g/a), compared with Martin & Moyce (1952, n² = 2) and, for Koshizuka & Oka's geometry (L = 0.146 m), \
          with their experiment and original MPS curve. Relative errors, raw and with the best time shift |ΔT| ≤ 0.2 \
          (the experiments' time origin is uncertain; the simulation is read at T + ΔT). Ritter excess = max(Z − (1 + 2T)), \
-         which must not be positive. Target for the best variant at the finest resolution: within 5 % with shift.\n"
+         which must not be positive. Target for the best variant at the finest resolution: the front within 5 % of \
+         Martin & Moyce with shift (shifted RMS; ✓ met beyond the members' spread, ✗ missed beyond it or a member \
+         diverged, *within the spread* when the members straddle it).\n"
     );
     let _ = writeln!(
         md,
-        "| scene | variant | l0 (m) | front vs M&M RMS / max (raw) | with shift (ΔT) | vs K&O exp. RMS (shifted) | vs K&O MPS RMS | height vs M&M RMS (shifted) | Ritter excess | energy rise | status |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
+         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max] \
+         (the shift ΔT is the members' mean; Ritter excess and energy rise are the largest over the members). \
+         Runtime: the members' mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
+        seeds.len()
     );
-    let mut dcsv = String::from("scene,variant,l0,mm_rms_raw,mm_max_raw,mm_rms_shift,mm_max_shift,shift,ko_exp_rms_shift,ko_mps_rms,height_rms_shift,ritter_excess,energy_rise,diverged\n");
-    let mut dams: Vec<(String, DamBreak)> = Vec::new();
-    for (scene, l0s) in [("dam_break", &ko_l0s), ("dam_break_martin_moyce", &mm_l0s)] {
-        for (_, v) in vs.iter() {
-            for &l0 in l0s.iter() {
-                log(&format!("{scene} {} l0 = {l0:.5}", v.name));
-                let d = dam_break(scene, v, Some(l0), None)?;
-                let e = &d.vs_martin_moyce;
-                let ko = d
-                    .vs_ko_experiment
-                    .map(|c| pct(c.rms_shifted))
-                    .unwrap_or_else(|| "–".into());
-                let kom = d
-                    .vs_ko_mps
-                    .map(|c| pct(c.rms_raw))
-                    .unwrap_or_else(|| "–".into());
+    let _ = writeln!(
+        md,
+        "| scene | variant | l0 (m) | completed | front vs M&M RMS (raw) | with shift: RMS / max (mean ΔT) | vs K&O exp. RMS (shifted) | vs K&O MPS RMS | height vs M&M RMS (shifted) | Ritter excess | energy rise | target | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut dcsv = String::from("scene,variant,l0,member,mm_rms_raw,mm_max_raw,mm_rms_shift,mm_max_shift,shift,ko_exp_rms_shift,ko_mps_rms,height_rms_shift,ritter_excess,energy_rise,wall_seconds,diverged\n");
+    for scene in SCENES {
+        for v in 0..vs.len() {
+            for &l0 in l0s_of(scene) {
+                let mine: Vec<(&Task, &DamBreak)> = tasks
+                    .iter()
+                    .zip(&runs)
+                    .filter(|(t, _)| t.scene == scene && t.variant == v && t.l0 == l0)
+                    .collect();
+                let completed: Vec<&DamBreak> = mine
+                    .iter()
+                    .filter(|(_, d)| d.run.diverged.is_none())
+                    .map(|(_, d)| *d)
+                    .collect();
+                let diverged = mine.iter().find_map(|(_, d)| d.run.diverged.clone());
+                let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
+                let wall = Spread::of(mine.iter().map(|(_, d)| d.run.wall_seconds)).mean;
+                let cells = match DamBreakSummary::of(&completed) {
+                    Some(s) => {
+                        let verdict = if diverged.is_some() {
+                            Verdict::Missed
+                        } else {
+                            s.verdict()
+                        };
+                        format!(
+                            "{} | {} / {} ({:+.3}) | {} | {} | {} | {:.3} | {:.1e} | {}",
+                            s.mm_rms_raw.cell_percent(),
+                            s.mm_rms_shifted.cell_percent(),
+                            s.mm_max_shifted.cell_percent(),
+                            s.shift.mean,
+                            s.ko_experiment.cell_percent(),
+                            s.ko_mps.cell_percent(),
+                            s.height.cell_percent(),
+                            s.ritter_excess,
+                            s.energy_rise,
+                            verdict.cell()
+                        )
+                    }
+                    None => "– | – | – | – | – | – | – | ✗".into(),
+                };
                 let _ = writeln!(
                     md,
-                    "| {} | {} | {:.5} | {} / {} | {} / {} ({:+.3}) | {} | {} | {} | {:.3} | {:.1e} | {} |",
-                    scene,
-                    v.name,
-                    l0,
-                    pct(e.rms_raw),
-                    pct(e.max_raw),
-                    pct(e.rms_shifted),
-                    pct(e.max_shifted),
-                    e.shift,
-                    ko,
-                    kom,
-                    pct(d.height_vs_martin_moyce.rms_shifted),
-                    d.ritter_excess,
-                    d.energy_rise,
-                    status(&d.run)
+                    "| {scene} | {} | {l0:.5} | {} of {} | {cells} | {wall:.0} | {status} |",
+                    vs[v].1.name,
+                    completed.len(),
+                    mine.len(),
                 );
-                let _ = writeln!(
-                    dcsv,
-                    "{scene},{},{l0},{},{},{},{},{},{},{},{},{},{},{}",
-                    v.name,
-                    e.rms_raw,
-                    e.max_raw,
-                    e.rms_shifted,
-                    e.max_shifted,
-                    e.shift,
-                    d.vs_ko_experiment
-                        .map(|c| c.rms_shifted)
-                        .unwrap_or(Real::NAN),
-                    d.vs_ko_mps.map(|c| c.rms_raw).unwrap_or(Real::NAN),
-                    d.height_vs_martin_moyce.rms_shifted,
-                    d.ritter_excess,
-                    d.energy_rise,
-                    d.run.diverged.is_some()
-                );
-                dams.push((v.name.clone(), d));
+                for (t, d) in &mine {
+                    let e = &d.vs_martin_moyce;
+                    let _ = writeln!(
+                        dcsv,
+                        "{scene},{},{l0},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                        vs[v].1.name,
+                        t.member.map_or(0, |m| m),
+                        e.rms_raw,
+                        e.max_raw,
+                        e.rms_shifted,
+                        e.max_shifted,
+                        e.shift,
+                        d.vs_ko_experiment.map_or(Real::NAN, |c| c.rms_shifted),
+                        d.vs_ko_mps.map_or(Real::NAN, |c| c.rms_raw),
+                        d.height_vs_martin_moyce.rms_shifted,
+                        d.ritter_excess,
+                        d.energy_rise,
+                        d.run.wall_seconds,
+                        d.run.diverged.is_some()
+                    );
+                }
             }
         }
-        let finest = *l0s.last().expect("resolutions");
-        let lines: Vec<Line> = dams
-            .iter()
-            .filter(|(_, d)| d.scene == scene && (d.run.l0 - finest).abs() < 1e-12)
+        // One curve per variant: its first completed member at the finest spacing.
+        let finest = *l0s_of(scene).last().expect("resolutions");
+        let lines: Vec<Line> = (0..vs.len())
+            .filter_map(|v| {
+                tasks.iter().zip(&runs).find(|(t, d)| {
+                    t.scene == scene && t.variant == v && t.l0 == finest && d.run.diverged.is_none()
+                })
+            })
             .enumerate()
-            .map(|(k, (n, d))| Line {
-                label: n.clone(),
+            .map(|(k, (t, d))| Line {
+                label: vs[t.variant].1.name.clone(),
                 points: d.front.iter().copied().filter(|p| p.0 <= 3.2).collect(),
                 colour: colour(k),
                 markers: false,
@@ -336,7 +494,7 @@ pub(super) fn section(
         let file = format!("{scene}_front.svg");
         plot::chart(
             &out.join(&file),
-            &format!("{scene}: surge front, l0 = {finest:.5} m"),
+            &format!("{scene}: surge front, l0 = {finest:.5} m (first completed member)"),
             "T = t √(2g/a)",
             "Z = x/a",
             &ritter,
@@ -346,7 +504,11 @@ pub(super) fn section(
     }
     std::fs::write(out.join("dam_break.csv"), dcsv).map_err(|e| StudyError::io(out, e))?;
 
-    Ok(dams)
+    Ok(tasks
+        .iter()
+        .zip(runs)
+        .map(|(t, d)| (vs[t.variant].1.name.clone(), d))
+        .collect())
 }
 
 #[cfg(test)]

@@ -146,22 +146,23 @@ impl Observer for HydroWatch {
 }
 
 /// Run the hydrostatic tank (`scenes/hydrostatic.toml`) at spacing `l0` to
-/// `end_time`, its particles started on `lattice`. Depth and width are the
+/// `end_time`, its particles started on `lattice`, with further scene
+/// overrides `sets` (e.g. a stabilisation effect). Depth and width are the
 /// scene's first fluid block; the reference's H_eff is the initial top row.
 pub fn hydrostatic(
     variant: &VariantConfig,
     lattice: Lattice,
     l0: Real,
     end_time: Real,
+    sets: &[String],
 ) -> Result<Hydrostatic, StudyError> {
-    let scene = build(
-        "hydrostatic",
-        &[
-            format!("l0={l0}"),
-            format!("end_time={end_time}"),
-            format!("geometry.lattice={}", lattice.name()),
-        ],
-    )?;
+    let mut all = vec![
+        format!("l0={l0}"),
+        format!("end_time={end_time}"),
+        format!("geometry.lattice={}", lattice.name()),
+    ];
+    all.extend_from_slice(sets);
+    let scene = build("hydrostatic", &all)?;
     let GeometryConfig::Blocks(b) = &scene.config.geometry else {
         return Err(scene_error("hydrostatic", "geometry must be blocks"));
     };
@@ -286,7 +287,7 @@ pub(super) fn section(
             } else {
                 h_end
             };
-            let h = hydrostatic(v, lattice, l0, end)?;
+            let h = hydrostatic(v, lattice, l0, end, &[])?;
             let ok = h.run.diverged.is_none()
                 && h.bottom_mean_error <= 0.01
                 && h.bottom_sigma <= 0.02

@@ -91,7 +91,7 @@ impl Section {
     fn ensembles(self) -> bool {
         matches!(
             self,
-            Section::HardCases | Section::Bore | Section::WallPressure
+            Section::DamBreak | Section::HardCases | Section::Bore | Section::WallPressure
         )
     }
 
