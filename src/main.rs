@@ -82,14 +82,13 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Members of each ensemble, in the sections that run ensembles
-        /// (the dam breaks, the hard cases, the bore, the far-wall
-        /// pressure); 1: single unperturbed runs.
+        /// (all but the viscous flows and the convergence table, which
+        /// reads the first two); 1: single unperturbed runs.
         #[arg(long, default_value_t = 5)]
         ensemble: u32,
         /// Runs side by side, each on threads / jobs threads, in the
-        /// sections that share their runs out (the dam breaks, the hard cases, the bore,
-        /// the far-wall pressure). Results do not
-        /// depend on it; runtimes do.
+        /// sections that run ensembles. Results do not depend on it;
+        /// runtimes do.
         #[arg(long, default_value_t = 1)]
         jobs: usize,
     },

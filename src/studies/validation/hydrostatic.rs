@@ -3,7 +3,7 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{mark, pct, status, Ctx, Depth};
+use super::section::{ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict};
 use crate::config::scene::{GeometryConfig, Lattice};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -11,6 +11,7 @@ use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line};
 use crate::sim::Simulation;
+use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -265,103 +266,249 @@ pub(super) fn section(
          below the initial surface, in l0), and the standard deviation of the free-surface height at the end (in l0). Targets for the best variant: \
          mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the square lattice's finest spacing runs {h_long} s, every other row {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
     );
-    let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let mut hcsv = String::from(
-        "variant,lattice,l0,layers,mean_error,sigma,l2,max_speed,p99_speed,rms_speed,max_speed_wall_distance,max_speed_depth,max_speed_time,flatness,wall_seconds,diverged\n",
-    );
-    let mut hydro: Vec<(String, Hydrostatic)> = Vec::new();
-    for (lattice, (_, v)) in LATTICES
-        .iter()
-        .flat_map(|l| vs.iter().map(move |v| (*l, v)))
-    {
-        for &l0 in &h_l0s {
-            log(&format!(
-                "hydrostatic {} {} l0 = {l0}",
-                v.name,
-                lattice.name()
-            ));
-            // The targets' 10 s on the square lattice's finest spacing; the
-            // hexagonal rows keep the shorter run (they are for comparison).
-            let end = if Some(&l0) == h_l0s.last() && lattice == Lattice::Square {
-                h_long
-            } else {
-                h_end
-            };
-            let h = hydrostatic(v, lattice, l0, end, &[])?;
-            let ok = h.run.diverged.is_none()
-                && h.bottom_mean_error <= 0.01
-                && h.bottom_sigma <= 0.02
-                && h.max_speed <= 0.02;
-            let t = format!(
-                "{}{}{}",
-                mark(h.bottom_mean_error <= 0.01),
-                mark(h.bottom_sigma <= 0.02),
-                mark(h.max_speed <= 0.02)
-            );
-            if h.run.diverged.is_some() {
-                // The measuring window (second half) may not have been reached: no figures.
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {} | – | – | – | – | – | – | – | – | – | {} |",
-                    v.name,
-                    lattice.name(),
-                    l0,
-                    h.layers,
-                    status(&h.run)
-                );
-            } else {
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1}, {:.1} | {:.2} | {} | {} |",
-                    v.name,
-                    lattice.name(),
-                    l0,
-                    h.layers,
-                    pct(h.bottom_mean_error),
-                    pct(h.bottom_sigma),
-                    pct(h.profile_l2),
-                    h.max_speed,
-                    h.p99_speed,
-                    h.rms_speed,
-                    h.max_speed_at.wall_distance,
-                    h.max_speed_at.depth,
-                    h.flatness,
-                    if ok { "all met".to_string() } else { t },
-                    status(&h.run)
-                );
+    let seeds = members(ctx.ensemble);
+    let mut tasks: Vec<Task> = Vec::new();
+    for lattice in LATTICES {
+        for v in 0..vs.len() {
+            for &l0 in &h_l0s {
+                // The targets' 10 s on the square lattice's finest spacing; the
+                // hexagonal rows keep the shorter run (they are for comparison).
+                let end = if Some(&l0) == h_l0s.last() && lattice == Lattice::Square {
+                    h_long
+                } else {
+                    h_end
+                };
+                for &member in &seeds {
+                    tasks.push(Task {
+                        lattice,
+                        variant: v,
+                        l0,
+                        end,
+                        member,
+                    });
+                }
             }
-            let _ = writeln!(
-                hcsv,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                v.name,
-                lattice.name(),
-                l0,
-                h.layers,
-                h.bottom_mean_error,
-                h.bottom_sigma,
-                h.profile_l2,
-                h.max_speed,
-                h.p99_speed,
-                h.rms_speed,
-                h.max_speed_at.wall_distance,
-                h.max_speed_at.depth,
-                h.max_speed_at.time,
-                h.flatness,
-                h.run.wall_seconds,
-                h.run.diverged.is_some()
-            );
-            hydro.push((v.name.clone(), h));
+        }
+    }
+    // The costliest first: particles (1/l0²) times simulated time.
+    let cost = |t: &Task| t.end / (t.l0 * t.l0);
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| cost(&tasks[b]).total_cmp(&cost(&tasks[a])));
+    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+        ctx,
+        "hydrostatic",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let t = tasks[k];
+            hydrostatic(
+                &vs[t.variant].1,
+                t.lattice,
+                t.l0,
+                t.end,
+                &member_overrides(t.member),
+            )
+        },
+        |k, r| {
+            let t = tasks[k];
+            format!(
+                "{} {} l0 = {} {}",
+                vs[t.variant].1.name,
+                t.lattice.name(),
+                t.l0,
+                progress(t.member, &r.run)
+            )
+        },
+    )?;
+    let _ = writeln!(
+        md,
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
+         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max], \
+         the place of the fastest particle is the fastest member's, and the targets are judged on the spread (marks in \
+         the order mean error, σ, max speed: ✓ met beyond the members' spread, ✗ missed beyond it or a member \
+         diverged, ~ the members straddle the target). Runtime: the members' mean, with {jobs} run(s) side by side on \
+         {threads_each} thread(s) each.\n",
+        seeds.len()
+    );
+    let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | completed | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut hcsv = String::from(
+        "variant,lattice,l0,layers,member,mean_error,sigma,l2,max_speed,p99_speed,rms_speed,max_speed_wall_distance,max_speed_depth,max_speed_time,flatness,wall_seconds,diverged\n",
+    );
+    for lattice in LATTICES {
+        for v in 0..vs.len() {
+            for &l0 in &h_l0s {
+                let mine: Vec<(&Task, &Hydrostatic)> = tasks
+                    .iter()
+                    .zip(&runs)
+                    .filter(|(t, _)| t.lattice == lattice && t.variant == v && t.l0 == l0)
+                    .collect();
+                let completed: Vec<&Hydrostatic> = mine
+                    .iter()
+                    .filter(|(_, h)| h.run.diverged.is_none())
+                    .map(|(_, h)| *h)
+                    .collect();
+                let diverged = mine.iter().find_map(|(_, h)| h.run.diverged.clone());
+                let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
+                let wall = Spread::of(mine.iter().map(|(_, h)| h.run.wall_seconds)).mean;
+                let layers = mine.first().map_or(0, |(_, h)| h.layers);
+                // The measuring window (second half) may not have been
+                // reached by a diverged member: figures from the completed ones.
+                let cells = match HydrostaticSummary::of(&completed) {
+                    Some(s) => {
+                        let marks: String = s
+                            .verdicts()
+                            .iter()
+                            .map(|v| {
+                                if diverged.is_some() {
+                                    Verdict::Missed
+                                } else {
+                                    *v
+                                }
+                            })
+                            .map(|v| v.mark())
+                            .collect();
+                        let three = |x: Real| format!("{x:.3}");
+                        format!(
+                            "{} | {} | {} | {} | {} | {} | {:.1}, {:.1} | {} | {marks}",
+                            s.mean_error.cell_percent(),
+                            s.sigma.cell_percent(),
+                            s.l2.cell_percent(),
+                            s.max_speed.cell(three),
+                            s.p99_speed.cell(three),
+                            s.rms_speed.cell(three),
+                            s.fastest_at.wall_distance,
+                            s.fastest_at.depth,
+                            s.flatness.cell(|x| format!("{x:.2}")),
+                        )
+                    }
+                    None => "– | – | – | – | – | – | – | – | ✗✗✗".into(),
+                };
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {l0} | {layers} | {} of {} | {cells} | {wall:.0} | {status} |",
+                    vs[v].1.name,
+                    lattice.name(),
+                    completed.len(),
+                    mine.len(),
+                );
+                for (t, h) in &mine {
+                    let _ = writeln!(
+                        hcsv,
+                        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                        vs[v].1.name,
+                        lattice.name(),
+                        l0,
+                        h.layers,
+                        t.member.map_or(0, |m| m),
+                        h.bottom_mean_error,
+                        h.bottom_sigma,
+                        h.profile_l2,
+                        h.max_speed,
+                        h.p99_speed,
+                        h.rms_speed,
+                        h.max_speed_at.wall_distance,
+                        h.max_speed_at.depth,
+                        h.max_speed_at.time,
+                        h.flatness,
+                        h.run.wall_seconds,
+                        h.run.diverged.is_some()
+                    );
+                }
+            }
         }
     }
     std::fs::write(out.join("hydrostatic.csv"), hcsv).map_err(|e| StudyError::io(out, e))?;
+    let hydro: Vec<(String, Hydrostatic)> = tasks
+        .iter()
+        .zip(runs)
+        .map(|(t, h)| (vs[t.variant].1.name.clone(), h))
+        .collect();
     let finest = *h_l0s.last().expect("resolutions");
     figures(out, md, &hydro, finest)?;
-    explanation(md, &square_speed_range(&hydro, "fast_symmetric"));
+    explanation(md, &hydro, &h_l0s);
     Ok(hydro)
 }
 
+/// One run of the section: a lattice, a variant, a spacing, its simulated
+/// time and a member.
+#[derive(Clone, Copy, Debug)]
+struct Task {
+    lattice: Lattice,
+    variant: usize,
+    l0: Real,
+    end: Real,
+    member: Option<u32>,
+}
+
+/// An ensemble's figures: their spreads over the completed members.
+#[derive(Clone, Copy, Debug)]
+struct HydrostaticSummary {
+    mean_error: Spread,
+    sigma: Spread,
+    l2: Spread,
+    max_speed: Spread,
+    p99_speed: Spread,
+    rms_speed: Spread,
+    /// Where the fastest member's fastest particle was.
+    fastest_at: SpeedSite,
+    flatness: Spread,
+}
+
+impl HydrostaticSummary {
+    fn of(members: &[&Hydrostatic]) -> Option<Self> {
+        let fastest = members
+            .iter()
+            .max_by(|a, b| a.max_speed.total_cmp(&b.max_speed))?;
+        let of = |f: &dyn Fn(&Hydrostatic) -> Real| Spread::of(members.iter().map(|h| f(h)));
+        Some(Self {
+            mean_error: of(&|h| h.bottom_mean_error),
+            sigma: of(&|h| h.bottom_sigma),
+            l2: of(&|h| h.profile_l2),
+            max_speed: of(&|h| h.max_speed),
+            p99_speed: of(&|h| h.p99_speed),
+            rms_speed: of(&|h| h.rms_speed),
+            fastest_at: fastest.max_speed_at,
+            flatness: of(&|h| h.flatness),
+        })
+    }
+
+    /// Mean error ≤ 1 %, σ ≤ 2 %, max speed ≤ 0.02 √(gH), each on the spread.
+    fn verdicts(&self) -> [Verdict; 3] {
+        [
+            Verdict::within(&self.mean_error, 0.01),
+            Verdict::within(&self.sigma, 0.02),
+            Verdict::within(&self.max_speed, 0.02),
+        ]
+    }
+}
+
+/// Each variant's first member at spacing `l0` on `lattice` (a completed
+/// one if `completed`), in variant order.
+fn first_members<'a>(
+    hydro: &'a [(String, Hydrostatic)],
+    lattice: Lattice,
+    l0: Real,
+    completed: bool,
+) -> Vec<&'a (String, Hydrostatic)> {
+    let mut seen: Vec<&str> = Vec::new();
+    hydro
+        .iter()
+        .filter(|(n, h)| {
+            let pick = (h.run.l0 - l0).abs() < 1e-9
+                && h.lattice == lattice
+                && !(completed && h.run.diverged.is_some())
+                && !seen.contains(&n.as_str());
+            if pick {
+                seen.push(n);
+            }
+            pick
+        })
+        .collect()
+}
+
 /// The bottom pressure (square lattice) and the RMS speed (each lattice) at
-/// the finest spacing.
+/// the finest spacing, one curve per variant (its first member).
 fn figures(
     out: &std::path::Path,
     md: &mut String,
@@ -369,9 +516,8 @@ fn figures(
     finest: Real,
 ) -> Result<(), StudyError> {
     let colour = super::section::colour;
-    let lines: Vec<Line> = hydro
-        .iter()
-        .filter(|(_, h)| (h.run.l0 - finest).abs() < 1e-9 && h.lattice == Lattice::Square)
+    let lines: Vec<Line> = first_members(hydro, Lattice::Square, finest, false)
+        .into_iter()
         .enumerate()
         .map(|(k, (n, h))| Line {
             label: n.clone(),
@@ -382,7 +528,7 @@ fn figures(
         .collect();
     plot::chart(
         &out.join("hydrostatic_bottom_pressure.svg"),
-        &format!("Bottom-row pressure / reference, square lattice, l0 = {finest} m"),
+        &format!("Bottom-row pressure / reference, square lattice, l0 = {finest} m, first member"),
         "t (s)",
         "p / p_ref",
         &lines,
@@ -394,11 +540,8 @@ fn figures(
     );
     // Completed runs only: a diverging run's last samples would set the scale.
     for lattice in LATTICES {
-        let speed_lines: Vec<Line> = hydro
-            .iter()
-            .filter(|(_, h)| {
-                (h.run.l0 - finest).abs() < 1e-9 && h.run.diverged.is_none() && h.lattice == lattice
-            })
+        let speed_lines: Vec<Line> = first_members(hydro, lattice, finest, true)
+            .into_iter()
             .enumerate()
             .map(|(k, (n, h))| Line {
                 label: n.clone(),
@@ -414,7 +557,7 @@ fn figures(
         plot::chart(
             &out.join(&file),
             &format!(
-                "RMS fluid speed / √(gH), {} lattice, l0 = {finest} m, completed runs",
+                "RMS fluid speed / √(gH), {} lattice, l0 = {finest} m, first completed member",
                 lattice.name()
             ),
             "t (s)",
@@ -427,49 +570,91 @@ fn figures(
     Ok(())
 }
 
-/// The range of `variant`'s largest speed over its completed square-lattice
-/// rows, as the explanation quotes it ("0.25–0.54"; "–" if none completed).
-fn square_speed_range(hydro: &[(String, Hydrostatic)], variant: &str) -> String {
-    let speeds: Vec<Real> = hydro
-        .iter()
-        .filter(|(n, h)| n == variant && h.lattice == Lattice::Square && h.run.diverged.is_none())
-        .map(|(_, h)| h.max_speed)
-        .collect();
-    let lo = speeds.iter().copied().fold(Real::INFINITY, Real::min);
-    let hi = speeds.iter().copied().fold(Real::NEG_INFINITY, Real::max);
-    match speeds.len() {
-        0 => "–".into(),
-        1 => format!("{lo:.2}"),
-        _ => format!("{lo:.2}–{hi:.2}"),
-    }
+/// `variant`'s figure `f` on `lattice` at each spacing of `l0s`: the mean
+/// over its completed members, "0.25, 0.54, 0.30" (a dash where none completed).
+fn per_spacing(
+    hydro: &[(String, Hydrostatic)],
+    variant: &str,
+    lattice: Lattice,
+    l0s: &[Real],
+    f: impl Fn(&Hydrostatic) -> Real,
+    fmt: impl Fn(Real) -> String,
+) -> String {
+    l0s.iter()
+        .map(|&l0| {
+            let s = Spread::of(
+                hydro
+                    .iter()
+                    .filter(|(n, h)| {
+                        n == variant
+                            && h.lattice == lattice
+                            && (h.run.l0 - l0).abs() < 1e-9
+                            && h.run.diverged.is_none()
+                    })
+                    .map(|(_, h)| f(h)),
+            );
+            if s.n == 0 {
+                "–".into()
+            } else {
+                fmt(s.mean)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
-/// What the table shows, and why (`square_range`: `fast_symmetric`'s
-/// largest speeds on the square lattice, from the table).
-fn explanation(md: &mut String, square_range: &str) {
+/// What the table shows, and why; its figures are read from `hydro` (means
+/// over the completed members at the spacings `l0s`).
+fn explanation(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]) {
+    let fs = "fast_symmetric";
+    let speed = |lattice| {
+        per_spacing(
+            hydro,
+            fs,
+            lattice,
+            l0s,
+            |h| h.max_speed,
+            |x| format!("{x:.3}"),
+        )
+    };
+    let bias = per_spacing(
+        hydro,
+        fs,
+        Lattice::Hexagonal,
+        l0s,
+        |h| h.bottom_mean_error,
+        |x| format!("{:.1} %", 100.0 * x),
+    );
+    let spacings = l0s
+        .iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
     let _ = writeln!(
         md,
-        "**Why still water moves, and what keeps it still.** Two causes, one per axis, and only the two fixes together \
-         meet the velocity target. (1) *The gradient.* The minimum-pressure gradient of Koshizuka et al. (1998), \
-         p_j − p̂_i, which every variant but `fast_symmetric` uses, has pair forces that are not equal and opposite: \
-         on either lattice its RMS speed grows through the run, energy fed into a tank at rest. `fast_symmetric` is \
-         `fast` with only that term changed to the symmetric p_i + p_j (momentum-conserving). (2) *The lattice.* \
-         Under pressure the square lattice is not a stable arrangement for repulsive pair forces: rows slide over \
-         each other into the hollows of the next. With gravity raised slowly from zero the square tank's RMS speed \
-         stays below 1e-3 √(gH) until the pressure is large enough, then this shear mode grows where the pressure is \
-         highest (the bottom row sliding over the floor in a tank periodic in x, the columns beside a side wall in \
-         the closed tank; scratch runs, not in this report). So on the square lattice even `fast_symmetric`'s \
-         fastest particles reach {square_range} √(gH) (table above), settling transient never damped in an inviscid tank. Started on \
-         the hexagonal lattice, where each row already sits in the hollows of the next, `fast_symmetric` keeps the \
-         tank still: RMS speed about 1e-3 √(gH), σ below 0.1 %, and the largest speed within the 1e-2 target at \
-         l0 = 0.05 and 0.025 (23 and 46 rows; at l0 = 0.0333, 35 rows, one surface particle reaches 1.5e-2 near the \
-         end of the run; table above). The \
-         minimum-form variants still gain energy on it, and some diverge. The hexagonal lattice's time-mean bottom \
-         error is a bias that falls about as l0 (2.8, 1.7, 1.1 % at the three spacings): the reference's H_eff (the \
-         top row) is first-order accurate. The symmetric form is no cure-all: in the hard cases (section 5, square \
-         lattice) it still ejects a particle in the long dam break, as `fast` does, and it gets through the drop's \
-         impact only by redoing steps at a smaller Δt, where `fast` redoes none. Tuning did not help with the minimum form: a smaller relaxation coefficient or the \
-         mixed source term (tried on `wendland_wide` at l0 = 0.05) left the RMS speed at 0.06–0.1 √(gH), and \
-         switching off the negative-pressure clamp or setting the relaxation to 1 diverged.\n"
+        "**Why still water moves, and what keeps it still.** Two causes, one per axis. (1) *The gradient.* The \
+         minimum-pressure gradient of Koshizuka et al. (1998), p_j − p̂_i, which most variants use, has pair forces \
+         that are not equal and opposite: on either lattice its RMS speed grows through the run, energy fed into a \
+         tank at rest. `fast_symmetric` is `fast` with only that term changed to the symmetric p_i + p_j \
+         (momentum-conserving). (2) *The lattice.* Under pressure the square lattice is not a stable arrangement for \
+         repulsive pair forces: rows slide over each other into the hollows of the next. With gravity raised slowly \
+         from zero the square tank's RMS speed stays below 1e-3 √(gH) until the pressure is large enough, then this \
+         shear mode grows where the pressure is highest (the bottom row sliding over the floor in a tank periodic in \
+         x, the columns beside a side wall in the closed tank; scratch runs, not in this report). A damped start does \
+         not remove it: with the velocities damped as exp(−t/0.1 s) for the first 1.5 s, `fast_symmetric`, \
+         `hs_symmetric_gc` and `wendland_wide` at l0 = 0.05 still reached 0.20, 0.11 and 0.62 √(gH) over 2–4 s \
+         (December 2026, scratch runs): the square lattice is an equilibrium, so damping keeps it until the shear \
+         mode grows. So on the square lattice `fast_symmetric`'s fastest particles reach {} √(gH) at l0 = {spacings} \
+         (members' means; table above), a settling transient never damped in an inviscid tank. Started on the \
+         hexagonal lattice, where each row already sits in the hollows of the next, `fast_symmetric`'s fastest \
+         particles stay at {} √(gH) at the same spacings. The minimum-form variants still gain energy on it, and \
+         some diverge. The hexagonal lattice's time-mean bottom error for `fast_symmetric` ({bias}) is a bias that \
+         falls with l0: the reference's H_eff (the top row) is first-order accurate. The symmetric form is no \
+         cure-all: in the hard cases (section 5, square lattice) it still ejects particles in the long dam break. \
+         Tuning did not help with the minimum form: a smaller relaxation coefficient or the mixed source term (tried \
+         on `wendland_wide` at l0 = 0.05) left the RMS speed at 0.06–0.1 √(gH), and switching off the \
+         negative-pressure clamp or setting the relaxation to 1 diverged.\n",
+        speed(Lattice::Square),
+        speed(Lattice::Hexagonal),
     );
 }

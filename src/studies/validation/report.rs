@@ -91,7 +91,11 @@ impl Section {
     fn ensembles(self) -> bool {
         matches!(
             self,
-            Section::DamBreak | Section::HardCases | Section::Bore | Section::WallPressure
+            Section::Hydrostatic
+                | Section::DamBreak
+                | Section::HardCases
+                | Section::Bore
+                | Section::WallPressure
         )
     }
 
