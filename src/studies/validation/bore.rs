@@ -372,7 +372,6 @@ pub(super) fn section(
         },
     )?;
 
-    let _ = writeln!(md, "## 6. Dam break onto a wet bed (bore)\n");
     let _ = writeln!(
         md,
         "A column h0 = 1 m deep and 10 m long is released onto still water h1 = 0.1 h0 and 0.3 h0 deep in an 11 m channel, for 2.5 s (`scenes/bore.toml`; the rarefaction reflected at the back wall would arrive only at 3.2 s). \

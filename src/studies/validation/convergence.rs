@@ -124,7 +124,6 @@ pub(super) fn section(
     dams: &[(String, DamBreak)],
 ) -> Result<(), StudyError> {
     let (depth, vs) = (ctx.depth, ctx.vs);
-    let _ = writeln!(md, "## 4. Convergence\n");
     if depth == Depth::Quick {
         let _ = writeln!(
             md,

@@ -2,7 +2,7 @@
 //! Martin & Moyce (1952) and Koshizuka & Oka (1996), and the Ritter bound.
 
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
 use super::{analytic, reference};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -352,7 +352,6 @@ pub(super) fn section(
         },
     )?;
 
-    let _ = writeln!(md, "## 2. Dam break\n");
     let _ = writeln!(
         md,
         "Surge front Z = x/a against T = t √(2g/a) for T ≤ 3, and residual column height η = h/(2a) against \
@@ -384,21 +383,12 @@ pub(super) fn section(
                     .zip(&runs)
                     .filter(|(t, _)| t.scene == scene && t.variant == v && t.l0 == l0)
                     .collect();
-                let completed: Vec<&DamBreak> = mine
-                    .iter()
-                    .filter(|(_, d)| d.run.diverged.is_none())
-                    .map(|(_, d)| *d)
-                    .collect();
-                let diverged = mine.iter().find_map(|(_, d)| d.run.diverged.clone());
-                let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
-                let wall = Spread::of(mine.iter().map(|(_, d)| d.run.wall_seconds)).mean;
-                let cells = match DamBreakSummary::of(&completed) {
+                let m = Members::of(&mine.iter().map(|(_, d)| *d).collect::<Vec<_>>(), |d| {
+                    &d.run
+                });
+                let cells = match DamBreakSummary::of(&m.completed) {
                     Some(s) => {
-                        let verdict = if diverged.is_some() {
-                            Verdict::Missed
-                        } else {
-                            s.verdict()
-                        };
+                        let verdict = m.judge(s.verdict());
                         format!(
                             "{} | {} / {} ({:+.3}) | {} | {} | {} | {:.3} | {:.1e} | {}",
                             s.mm_rms_raw.cell_percent(),
@@ -417,10 +407,11 @@ pub(super) fn section(
                 };
                 let _ = writeln!(
                     md,
-                    "| {scene} | {} | {l0:.5} | {} of {} | {cells} | {wall:.0} | {status} |",
+                    "| {scene} | {} | {l0:.5} | {} | {cells} | {:.0} | {} |",
                     vs[v].1.name,
-                    completed.len(),
-                    mine.len(),
+                    m.completed_cell(),
+                    m.wall_seconds,
+                    m.status(),
                 );
                 for (t, d) in &mine {
                     let e = &d.vs_martin_moyce;

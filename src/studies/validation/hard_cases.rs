@@ -16,7 +16,6 @@ pub(super) fn section(
     log: &mut dyn FnMut(&str),
 ) -> Result<(), StudyError> {
     let (out, vs) = (ctx.out, ctx.vs);
-    let _ = writeln!(md, "## 5. Hard cases\n");
     let built = built_cases()?;
     // The redo rule as the cases' scenes set it (their defaults, today).
     let rule = crate::time_step::Courant::default();

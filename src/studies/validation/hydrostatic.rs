@@ -3,7 +3,7 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
 use crate::config::scene::{GeometryConfig, Lattice};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -252,7 +252,6 @@ pub(super) fn section(
         Depth::Quick => (vec![0.1], 2.0, 2.0),
         Depth::Full => (vec![0.05, 0.0333, 0.025], 4.0, 10.0),
     };
-    let _ = writeln!(md, "## 1. Hydrostatic tank\n");
     let _ = writeln!(
         md,
         "Still water, depth H = 1 m in a 1 m wide tank (`scenes/hydrostatic.toml`), gravity only, {h_end} s ({h_long} s on the square lattice's finest spacing), every \
@@ -343,31 +342,15 @@ pub(super) fn section(
                     .zip(&runs)
                     .filter(|(t, _)| t.lattice == lattice && t.variant == v && t.l0 == l0)
                     .collect();
-                let completed: Vec<&Hydrostatic> = mine
-                    .iter()
-                    .filter(|(_, h)| h.run.diverged.is_none())
-                    .map(|(_, h)| *h)
-                    .collect();
-                let diverged = mine.iter().find_map(|(_, h)| h.run.diverged.clone());
-                let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
-                let wall = Spread::of(mine.iter().map(|(_, h)| h.run.wall_seconds)).mean;
+                let m = Members::of(&mine.iter().map(|(_, h)| *h).collect::<Vec<_>>(), |h| {
+                    &h.run
+                });
                 let layers = mine.first().map_or(0, |(_, h)| h.layers);
                 // The measuring window (second half) may not have been
                 // reached by a diverged member: figures from the completed ones.
-                let cells = match HydrostaticSummary::of(&completed) {
+                let cells = match HydrostaticSummary::of(&m.completed) {
                     Some(s) => {
-                        let marks: String = s
-                            .verdicts()
-                            .iter()
-                            .map(|v| {
-                                if diverged.is_some() {
-                                    Verdict::Missed
-                                } else {
-                                    *v
-                                }
-                            })
-                            .map(|v| v.mark())
-                            .collect();
+                        let marks = m.marks(&s.verdicts());
                         let three = |x: Real| format!("{x:.3}");
                         format!(
                             "{} | {} | {} | {} | {} | {} | {:.1}, {:.1} | {} | {marks}",
@@ -386,11 +369,12 @@ pub(super) fn section(
                 };
                 let _ = writeln!(
                     md,
-                    "| {} | {} | {l0} | {layers} | {} of {} | {cells} | {wall:.0} | {status} |",
+                    "| {} | {} | {l0} | {layers} | {} | {cells} | {:.0} | {} |",
                     vs[v].1.name,
                     lattice.name(),
-                    completed.len(),
-                    mine.len(),
+                    m.completed_cell(),
+                    m.wall_seconds,
+                    m.status(),
                 );
                 for (t, h) in &mine {
                     let _ = writeln!(

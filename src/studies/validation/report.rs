@@ -53,7 +53,8 @@ impl Section {
         }
     }
 
-    /// The section's heading in the report.
+    /// The section's heading in the report (written above what the
+    /// section writes, and listed in the header).
     fn title(self) -> &'static str {
         match self {
             Section::Hydrostatic => "1. Hydrostatic tank",
@@ -62,7 +63,7 @@ impl Section {
             Section::Convergence => "4. Convergence",
             Section::HardCases => "5. Hard cases",
             Section::Bore => "6. Dam break onto a wet bed (bore)",
-            Section::WallPressure => "7. Dam-break pressure on the far wall",
+            Section::WallPressure => "7. Dam-break pressure on the far wall (Lobovsky et al. 2014)",
         }
     }
 
@@ -274,7 +275,7 @@ pub fn run(out: &Path, opts: &Options, log: &mut dyn FnMut(&str)) -> Result<(), 
     };
     let (mut hydro, mut dams) = (Vec::new(), Vec::new());
     for &s in &run {
-        let mut md = String::new();
+        let mut md = format!("## {}\n\n", s.title());
         match s {
             Section::Hydrostatic => hydro = hydrostatic::section(&ctx, &mut md, log)?,
             Section::DamBreak => dams = dam_break::section(&ctx, &mut md, log)?,

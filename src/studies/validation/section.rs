@@ -77,6 +77,62 @@ pub(super) fn ensemble_status(members: usize, completed: usize, first: Option<&s
     }
 }
 
+/// The members of one case of an ensemble, as they ended.
+pub(super) struct Members<'a, T> {
+    /// The completed members' results.
+    pub completed: Vec<&'a T>,
+    /// Members run.
+    pub count: usize,
+    /// Why the first diverged member stopped.
+    pub first_divergence: Option<String>,
+    /// The members' mean runtime, s.
+    pub wall_seconds: Real,
+}
+
+impl<'a, T> Members<'a, T> {
+    /// The members `all`, each run's record read by `run`.
+    pub fn of(all: &[&'a T], run: impl Fn(&T) -> &RunInfo) -> Self {
+        Self {
+            completed: all
+                .iter()
+                .copied()
+                .filter(|r| run(r).diverged.is_none())
+                .collect(),
+            count: all.len(),
+            first_divergence: all.iter().find_map(|r| run(r).diverged.clone()),
+            wall_seconds: Spread::of(all.iter().map(|r| run(r).wall_seconds)).mean,
+        }
+    }
+
+    /// `k of n` completed.
+    pub fn completed_cell(&self) -> String {
+        format!("{} of {}", self.completed.len(), self.count)
+    }
+
+    /// How the members ended, in a cell (see [`ensemble_status`]).
+    pub fn status(&self) -> String {
+        ensemble_status(
+            self.count,
+            self.completed.len(),
+            self.first_divergence.as_deref(),
+        )
+    }
+
+    /// A verdict on the completed members, missed when any member diverged.
+    pub fn judge(&self, v: Verdict) -> Verdict {
+        if self.first_divergence.is_some() {
+            Verdict::Missed
+        } else {
+            v
+        }
+    }
+
+    /// Verdicts as marks (✓ ✗ ~), each judged by [`Members::judge`].
+    pub fn marks(&self, v: &[Verdict]) -> String {
+        v.iter().map(|&v| self.judge(v).mark()).collect()
+    }
+}
+
 /// How a section's runs were shared out: `jobs` side by side on
 /// `threads_each` threads each.
 #[derive(Clone, Copy, Debug)]

@@ -168,7 +168,6 @@ pub(super) fn section(
 ) -> Result<(), StudyError> {
     let (out, depth, vs) = (ctx.out, ctx.depth, ctx.vs);
     let colour = super::section::colour;
-    let _ = writeln!(md, "## 3. Viscous flows between plates\n");
     let _ = writeln!(
         md,
         "Plane Poiseuille (body force 2e-4 m/s²) and Couette (top plate at 2.5e-5 m/s) flows between no-slip plates \

@@ -16,9 +16,7 @@
 
 use super::case::{build, run_case, RunInfo};
 use super::reference::lobovsky_pressure;
-use super::section::{
-    colour, ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing, Verdict,
-};
+use super::section::{colour, progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
 use crate::observe::{ObserveError, Observer};
@@ -277,10 +275,6 @@ pub(super) fn section(
 
     let _ = writeln!(
         md,
-        "## 7. Dam-break pressure on the far wall (Lobovsky et al. 2014)\n"
-    );
-    let _ = writeln!(
-        md,
         "`scenes/lobovsky.toml`: H = 0.3 m, a column 2H long in a tank 1.61 m long, in 2-D (the experiment is a \
          3-D tank 0.15 m wide), the box open at the top. Sensors 1 (3 mm) and 3 (30 mm above the floor) on the far \
          wall, read as the kernel-weighted mean pressure of the fluid within the number-density radius, every 2 ms. \
@@ -311,34 +305,19 @@ pub(super) fn section(
                 .zip(&runs)
                 .filter(|(t, _)| t.variant == v && t.l0 == l0)
                 .collect();
-            let completed: Vec<&WallPressure> = mine
-                .iter()
-                .filter(|(_, r)| r.run.diverged.is_none())
-                .map(|(_, r)| *r)
-                .collect();
-            let diverged = mine.iter().find_map(|(_, r)| r.run.diverged.clone());
-            let status = ensemble_status(mine.len(), completed.len(), diverged.as_deref());
-            let wall = Spread::of(mine.iter().map(|(_, r)| r.run.wall_seconds)).mean;
+            let m = Members::of(&mine.iter().map(|(_, r)| *r).collect::<Vec<_>>(), |r| {
+                &r.run
+            });
             let removed = mine.iter().map(|(_, r)| r.run.removed).max().unwrap_or(0);
             for sensor in [1, 3] {
-                let errors: Vec<SensorError> = completed
+                let errors: Vec<SensorError> = m
+                    .completed
                     .iter()
                     .map(|r| if sensor == 1 { r.error1 } else { r.error3 })
                     .collect();
                 let (cells, marks) = match SensorSummary::of(&errors) {
                     Some(s) => {
-                        let marks: String = s
-                            .verdicts()
-                            .iter()
-                            .map(|v| {
-                                if diverged.is_some() {
-                                    Verdict::Missed
-                                } else {
-                                    *v
-                                }
-                            })
-                            .map(|v| v.mark())
-                            .collect();
+                        let marks = m.marks(&s.verdicts());
                         (
                             format!(
                                 "{} ({:.2}) | {} ({:.2}) | {} ({:.3}) | {}",
@@ -357,12 +336,13 @@ pub(super) fn section(
                 };
                 let _ = writeln!(
                     md,
-                    "| {} | {:.4} | {:.0} | {sensor} | {} of {} | {cells} | {marks} | {removed} | {wall:.0} | {status} |",
+                    "| {} | {:.4} | {:.0} | {sensor} | {} | {cells} | {marks} | {removed} | {:.0} | {} |",
                     vs[v].1.name,
                     l0,
                     0.3 / l0,
-                    completed.len(),
-                    mine.len(),
+                    m.completed_cell(),
+                    m.wall_seconds,
+                    m.status(),
                 );
             }
             for (t, r) in &mine {
