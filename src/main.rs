@@ -82,8 +82,8 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Members of each ensemble, in the sections that run ensembles
-        /// (all but the viscous flows and the convergence table, which
-        /// reads the first two); 1: single unperturbed runs.
+        /// (all but the convergence table, which reads the first two);
+        /// 1: single unperturbed runs.
         #[arg(long, default_value_t = 5)]
         ensemble: u32,
         /// Runs side by side, each on threads / jobs threads, in the

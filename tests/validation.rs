@@ -72,7 +72,7 @@ fn plane_flows_match_the_series_solution() {
     for flow in [Flow::Poiseuille, Flow::Couette] {
         for (scheme, dt) in [("explicit", 1e-3), ("crank_nicolson", 7.5e-3)] {
             let v = viscosity_variant(scheme, "mirror");
-            let r = cases::viscous(flow, &v, dt, &times).unwrap();
+            let r = cases::viscous(flow, &v, dt, &times, &[]).unwrap();
             let what = format!("{flow:?} {scheme} dt = {dt}");
             assert!(r.run.diverged.is_none(), "{what}: {:?}", r.run.diverged);
             println!(
@@ -105,7 +105,7 @@ fn plane_flows_match_the_series_solution() {
 #[test]
 fn explicit_viscosity_beyond_its_limit_is_refused() {
     let v = viscosity_variant("explicit", "mirror");
-    let r = cases::viscous(Flow::Couette, &v, 7.5e-3, &[0.05]).unwrap();
+    let r = cases::viscous(Flow::Couette, &v, 7.5e-3, &[0.05], &[]).unwrap();
     let why = r.run.diverged.expect("the run should have been refused");
     assert_eq!(r.run.steps, 0);
     assert!(why.contains("explicit viscosity is unstable"), "{why}");

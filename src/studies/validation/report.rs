@@ -94,6 +94,7 @@ impl Section {
             self,
             Section::Hydrostatic
                 | Section::DamBreak
+                | Section::Viscous
                 | Section::HardCases
                 | Section::Bore
                 | Section::WallPressure

@@ -47,15 +47,6 @@ pub(super) fn pct(v: Real) -> String {
     }
 }
 
-/// A target met or missed.
-pub(super) fn mark(ok: bool) -> &'static str {
-    if ok {
-        "✓"
-    } else {
-        "✗"
-    }
-}
-
 /// How a run ended, in a cell.
 pub(super) fn status(r: &RunInfo) -> String {
     match &r.diverged {

@@ -3,13 +3,14 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{mark, pct, status, Ctx, Depth};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
 use crate::config::VariantConfig;
 use crate::math::Real;
 use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line};
 use crate::sim::Simulation;
+use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -104,12 +105,14 @@ impl Observer for RowWatch {
 }
 
 /// Run a plane flow with a variant's viscosity scheme at time step `dt`;
-/// errors checked at `times` (the last one counts as steady).
+/// errors checked at `times` (the last one counts as steady), with further
+/// scene overrides `sets` (an ensemble member's perturbation).
 pub fn viscous(
     flow: Flow,
     variant: &VariantConfig,
     dt: Real,
     times: &[Real],
+    sets: &[String],
 ) -> Result<Viscous, StudyError> {
     let name = match flow {
         Flow::Poiseuille => "poiseuille",
@@ -118,10 +121,9 @@ pub fn viscous(
     let end = *times
         .last()
         .ok_or_else(|| scene_error(name, "no times to check the flow at"))?;
-    let scene = build(
-        name,
-        &[format!("time_step.dt={dt}"), format!("end_time={end}")],
-    )?;
+    let mut all = vec![format!("time_step.dt={dt}"), format!("end_time={end}")];
+    all.extend_from_slice(sets);
+    let scene = build(name, &all)?;
     let l0 = scene.config.l0;
     let mut w = RowWatch {
         flow,
@@ -177,72 +179,139 @@ pub(super) fn section(
          steady = t = 1 s. Targets: steady ≤ 2 %, transient ≤ 5 %. Explicit viscosity is limited to a stability \
          number ≤ 1 (Δt ≈ 1.5e-3 s here); Crank–Nicolson runs at 5× that as well.\n"
     );
-    let _ = writeln!(md, "| flow | scheme | wall | Δt (s) | stability number | transient | steady | targets | steps | wall time (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|");
-    let mut vcsv =
-        String::from("flow,scheme,wall,dt,stability_number,transient,steady,steps,wall_seconds\n");
     let times = [0.05, 0.1, 0.2, 0.4, 1.0];
     let base = vs
         .iter()
         .find(|(_, v)| v.name == "textbook")
         .map(|(_, v)| v.clone())
         .unwrap_or_else(|| vs[0].1.clone());
-    let mut profiles: Vec<(String, Viscous)> = Vec::new();
+    let cases: &[(&str, &str, Real)] = match depth {
+        Depth::Quick => &[
+            ("explicit", "prescribed", 1e-3),
+            ("explicit", "mirror", 1e-3),
+            ("crank_nicolson", "mirror", 7.5e-3),
+        ],
+        Depth::Full => &[
+            ("explicit", "prescribed", 2e-4),
+            ("explicit", "mirror", 2e-4),
+            ("explicit", "mirror", 1e-3),
+            ("crank_nicolson", "prescribed", 2e-4),
+            ("crank_nicolson", "mirror", 2e-4),
+            ("crank_nicolson", "mirror", 7.5e-3),
+        ],
+    };
+    let mut variants = Vec::new();
+    for &(scheme, wall, _) in cases {
+        let mut v = base.clone();
+        let text = format!("kind = \"{scheme}\"\nwall = {{ kind = \"{wall}\" }}\n");
+        v.viscosity = toml::from_str(&text).map_err(|e| StudyError::io(out, e))?;
+        v.name = format!("{scheme}/{wall}");
+        variants.push(v);
+    }
+    let seeds = members(ctx.ensemble);
+    let mut tasks: Vec<(Flow, usize, Option<u32>)> = Vec::new();
     for flow in [Flow::Poiseuille, Flow::Couette] {
-        let runs: &[(&str, &str, Real)] = match depth {
-            Depth::Quick => &[
-                ("explicit", "prescribed", 1e-3),
-                ("explicit", "mirror", 1e-3),
-                ("crank_nicolson", "mirror", 7.5e-3),
-            ],
-            Depth::Full => &[
-                ("explicit", "prescribed", 2e-4),
-                ("explicit", "mirror", 2e-4),
-                ("explicit", "mirror", 1e-3),
-                ("crank_nicolson", "prescribed", 2e-4),
-                ("crank_nicolson", "mirror", 2e-4),
-                ("crank_nicolson", "mirror", 7.5e-3),
-            ],
-        };
-        for &(scheme, wall, dt) in runs {
-            let mut v = base.clone();
-            let text = format!("kind = \"{scheme}\"\nwall = {{ kind = \"{wall}\" }}\n");
-            v.viscosity = toml::from_str(&text).map_err(|e| StudyError::io(out, e))?;
-            v.name = format!("{scheme}/{wall}");
-            log(&format!("{flow:?} {scheme} {wall} dt = {dt}"));
-            let r = viscous(flow, &v, dt, &times)?;
-            let ok =
-                r.steady_error <= 0.02 && r.transient_error <= 0.05 && r.run.diverged.is_none();
+        for case in 0..cases.len() {
+            for &member in &seeds {
+                tasks.push((flow, case, member));
+            }
+        }
+    }
+    // The smallest time steps (the most steps) first.
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| cases[tasks[a].1].2.total_cmp(&cases[tasks[b].1].2));
+    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+        ctx,
+        "viscous",
+        seeds.len(),
+        &order,
+        log,
+        |k| {
+            let (flow, case, member) = tasks[k];
+            viscous(
+                flow,
+                &variants[case],
+                cases[case].2,
+                &times,
+                &member_overrides(member),
+            )
+        },
+        |k, r| {
+            let (flow, case, member) = tasks[k];
+            format!(
+                "{flow:?} {} dt = {} {}",
+                variants[case].name,
+                cases[case].2,
+                progress(member, &r.run)
+            )
+        },
+    )?;
+    let _ = writeln!(
+        md,
+        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
+         seeded with the member number; each error is the completed members' mean ± standard deviation [min–max] and \
+         the targets are judged on the spread (marks in the order transient, steady: ✓ met beyond the members' \
+         spread, ✗ missed beyond it or a member diverged, ~ the members straddle the target). Runtime: the members' \
+         mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
+        seeds.len()
+    );
+    let _ = writeln!(md, "| flow | scheme | wall | Δt (s) | stability number | completed | transient | steady | targets | steps | wall time (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut vcsv = String::from(
+        "flow,scheme,wall,dt,member,stability_number,transient,steady,steps,wall_seconds,diverged\n",
+    );
+    let mut profiles: Vec<(String, &Viscous)> = Vec::new();
+    for flow in [Flow::Poiseuille, Flow::Couette] {
+        for (case, &(scheme, wall, dt)) in cases.iter().enumerate() {
+            let mine: Vec<(Option<u32>, &Viscous)> = tasks
+                .iter()
+                .zip(&runs)
+                .filter(|(t, _)| t.0 == flow && t.1 == case)
+                .map(|(t, r)| (t.2, r))
+                .collect();
+            let m = Members::of(&mine.iter().map(|(_, r)| *r).collect::<Vec<_>>(), |r| {
+                &r.run
+            });
+            let Some(first) = mine.first().map(|(_, r)| *r) else {
+                continue;
+            };
+            let transient = Spread::of(m.completed.iter().map(|r| r.transient_error));
+            let steady = Spread::of(m.completed.iter().map(|r| r.steady_error));
+            let marks = m.marks(&[
+                Verdict::within(&transient, 0.05),
+                Verdict::within(&steady, 0.02),
+            ]);
+            let steps = Spread::of(mine.iter().map(|(_, r)| r.run.steps as Real)).mean;
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {:.1e} | {:.2} | {} | {} | {} | {} | {:.2} | {} |",
-                r.flow,
-                scheme,
-                wall,
-                dt,
-                r.stability_number,
-                pct(r.transient_error),
-                pct(r.steady_error),
-                mark(ok),
-                r.run.steps,
-                r.run.wall_seconds,
-                status(&r.run)
+                "| {} | {scheme} | {wall} | {dt:.1e} | {:.2} | {} | {} | {} | {marks} | {steps:.0} | {:.2} | {} |",
+                first.flow,
+                first.stability_number,
+                m.completed_cell(),
+                transient.cell_percent(),
+                steady.cell_percent(),
+                m.wall_seconds,
+                m.status()
             );
-            let _ = writeln!(
-                vcsv,
-                "{},{scheme},{wall},{dt},{},{},{},{},{}",
-                r.flow,
-                r.stability_number,
-                r.transient_error,
-                r.steady_error,
-                r.run.steps,
-                r.run.wall_seconds
-            );
-            profiles.push((format!("{} {scheme}/{wall} dt={dt:.0e}", r.flow), r));
+            for (member, r) in &mine {
+                let _ = writeln!(
+                    vcsv,
+                    "{},{scheme},{wall},{dt},{},{},{},{},{},{},{}",
+                    r.flow,
+                    member.map_or(0, |m| m),
+                    r.stability_number,
+                    r.transient_error,
+                    r.steady_error,
+                    r.run.steps,
+                    r.run.wall_seconds,
+                    r.run.diverged.is_some()
+                );
+            }
+            profiles.push((format!("{} {scheme}/{wall} dt={dt:.0e}", first.flow), first));
         }
     }
     std::fs::write(out.join("viscous.csv"), vcsv).map_err(|e| StudyError::io(out, e))?;
     for flow in ["poiseuille", "couette"] {
-        let sel: Vec<&(String, Viscous)> = profiles
+        let sel: Vec<&(String, &Viscous)> = profiles
             .iter()
             .filter(|(_, r)| {
                 r.flow == flow && r.dt < if depth == Depth::Quick { 2e-3 } else { 5e-4 }
