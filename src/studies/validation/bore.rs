@@ -13,7 +13,7 @@
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
 pub use super::section::Verdict;
-use super::section::{colour, ensemble_status, progress, run_side_by_side, Ctx, Depth, Sharing};
+use super::section::{colour, ensemble_status, progress, run_side_by_side, Ctx, Depth};
 use crate::config::scene::GeometryConfig;
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -22,7 +22,7 @@ use crate::report::plot::{self, Line, Markers};
 use crate::sim::Simulation;
 use crate::studies::depth::{depth_profile, DepthParams};
 use crate::studies::series::{median, slope};
-use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
+use crate::studies::spread::{member_overrides, members, Spread};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -345,7 +345,7 @@ pub(super) fn section(
     // Finest first: workers take the next run as they finish.
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
-    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+    let (runs, sharing) = run_side_by_side(
         ctx,
         "bore",
         seeds.len(),
@@ -391,11 +391,11 @@ pub(super) fn section(
     );
     let _ = writeln!(
         md,
-        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator seeded with \
-         the member number; each error is the completed members' mean ± standard deviation [min–max], so a difference \
-         between rows counts only where it exceeds that spread. Runtime: the members' mean, with {jobs} run(s) side by side \
-         on {threads_each} thread(s) each.\n",
-        seeds.len()
+        "{}",
+        sharing.paragraph(
+            seeds.len(),
+            "each error is the completed members' mean ± standard deviation [min–max], so a difference between rows counts only where it exceeds that spread."
+        )
     );
     let mut csv = String::from(
         "ratio,variant,l0,member,hm,hm_exact,S,S_exact,um,um_exact,err_hm,err_S,err_um,err_S_mass,samples,steps,wall_seconds,diverged\n",

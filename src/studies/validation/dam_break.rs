@@ -2,7 +2,7 @@
 //! Martin & Moyce (1952) and Koshizuka & Oka (1996), and the Ritter bound.
 
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Verdict};
 use super::{analytic, reference};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -10,7 +10,7 @@ use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::sim::Simulation;
-use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
+use crate::studies::spread::{member_overrides, members, Spread};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -324,7 +324,7 @@ pub(super) fn section(
     order.sort_by(|&a, &b| {
         (tasks[a].l0 / column(&tasks[a])).total_cmp(&(tasks[b].l0 / column(&tasks[b])))
     });
-    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+    let (runs, sharing) = run_side_by_side(
         ctx,
         "dam break",
         seeds.len(),
@@ -364,11 +364,11 @@ pub(super) fn section(
     );
     let _ = writeln!(
         md,
-        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
-         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max] \
-         (the shift ΔT is the members' mean; Ritter excess and energy rise are the largest over the members). \
-         Runtime: the members' mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
-        seeds.len()
+        "{}",
+        sharing.paragraph(
+            seeds.len(),
+            "each figure is the completed members' mean ± standard deviation [min–max] (the shift ΔT is the members' mean; Ritter excess and energy rise are the largest over the members)."
+        )
     );
     let _ = writeln!(
         md,

@@ -3,7 +3,7 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Verdict};
 use crate::config::scene::{GeometryConfig, Lattice};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -11,7 +11,7 @@ use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line};
 use crate::sim::Simulation;
-use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
+use crate::studies::spread::{member_overrides, members, Spread};
 use crate::studies::StudyError;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -293,7 +293,7 @@ pub(super) fn section(
     let cost = |t: &Task| t.end / (t.l0 * t.l0);
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| cost(&tasks[b]).total_cmp(&cost(&tasks[a])));
-    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+    let (runs, sharing) = run_side_by_side(
         ctx,
         "hydrostatic",
         seeds.len(),
@@ -322,13 +322,11 @@ pub(super) fn section(
     )?;
     let _ = writeln!(
         md,
-        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
-         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max], \
-         the place of the fastest particle is the fastest member's, and the targets are judged on the spread (marks in \
-         the order mean error, σ, max speed: ✓ met beyond the members' spread, ✗ missed beyond it or a member \
-         diverged, ~ the members straddle the target). Runtime: the members' mean, with {jobs} run(s) side by side on \
-         {threads_each} thread(s) each.\n",
-        seeds.len()
+        "{}",
+        sharing.paragraph(
+            seeds.len(),
+            "each figure is the completed members' mean ± standard deviation [min–max], the place of the fastest particle is the fastest member's, and the targets are judged on the spread (marks in the order mean error, σ, max speed: ✓ met beyond the members' spread, ✗ missed beyond it or a member diverged, ~ the members straddle the target)."
+        )
     );
     let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | completed | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut hcsv = String::from(

@@ -6,7 +6,7 @@ use crate::config::VariantConfig;
 use crate::math::Real;
 use crate::report::plot::PALETTE;
 use crate::studies::jobs::{side_by_side, threads_each};
-use crate::studies::spread::Spread;
+use crate::studies::spread::{Spread, PERTURBATION};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
@@ -130,6 +130,19 @@ impl<'a, T> Members<'a, T> {
 pub(super) struct Sharing {
     pub jobs: usize,
     pub threads_each: usize,
+}
+
+impl Sharing {
+    /// The paragraph that says how a section's ensembles were made and run;
+    /// `figures` (a sentence) says what each figure of its table is.
+    pub fn paragraph(&self, members: usize, figures: &str) -> String {
+        format!(
+            "Every case is an ensemble of {members} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a \
+             generator seeded with the member number; {figures} Runtime: the members' mean, with {} run(s) side by \
+             side on {} thread(s) each.\n",
+            self.jobs, self.threads_each
+        )
+    }
 }
 
 /// Run a section's runs `ctx.jobs` side by side: run `order[0]` first,

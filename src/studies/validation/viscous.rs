@@ -3,14 +3,14 @@
 
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
-use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
+use super::section::{progress, run_side_by_side, Ctx, Depth, Members, Verdict};
 use crate::config::VariantConfig;
 use crate::math::Real;
 use crate::observe::{ObserveError, Observer};
 use crate::particles::Kind;
 use crate::report::plot::{self, Line};
 use crate::sim::Simulation;
-use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
+use crate::studies::spread::{member_overrides, members, Spread};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -220,7 +220,7 @@ pub(super) fn section(
     // The smallest time steps (the most steps) first.
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| cases[tasks[a].1].2.total_cmp(&cases[tasks[b].1].2));
-    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+    let (runs, sharing) = run_side_by_side(
         ctx,
         "viscous",
         seeds.len(),
@@ -248,12 +248,11 @@ pub(super) fn section(
     )?;
     let _ = writeln!(
         md,
-        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
-         seeded with the member number; each error is the completed members' mean ± standard deviation [min–max] and \
-         the targets are judged on the spread (marks in the order transient, steady: ✓ met beyond the members' \
-         spread, ✗ missed beyond it or a member diverged, ~ the members straddle the target). Runtime: the members' \
-         mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
-        seeds.len()
+        "{}",
+        sharing.paragraph(
+            seeds.len(),
+            "each error is the completed members' mean ± standard deviation [min–max] and the targets are judged on the spread (marks in the order transient, steady: ✓ met beyond the members' spread, ✗ missed beyond it or a member diverged, ~ the members straddle the target)."
+        )
     );
     let _ = writeln!(md, "| flow | scheme | wall | Δt (s) | stability number | completed | transient | steady | targets | steps | wall time (s) | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut vcsv = String::from(

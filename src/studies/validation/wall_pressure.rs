@@ -16,14 +16,14 @@
 
 use super::case::{build, run_case, RunInfo};
 use super::reference::lobovsky_pressure;
-use super::section::{colour, progress, run_side_by_side, Ctx, Depth, Members, Sharing, Verdict};
+use super::section::{colour, progress, run_side_by_side, Ctx, Depth, Members, Verdict};
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
 use crate::observe::{ObserveError, Observer};
 use crate::probes::ProbeConfig;
 use crate::report::plot::{self, Line, Markers, Shape};
 use crate::sim::Simulation;
-use crate::studies::spread::{member_overrides, members, Spread, PERTURBATION};
+use crate::studies::spread::{member_overrides, members, Spread};
 use crate::studies::StudyError;
 use plotters::style::RGBColor;
 use serde::Serialize;
@@ -252,7 +252,7 @@ pub(super) fn section(
     // Finest first: workers take the next run as they finish.
     let mut order: Vec<usize> = (0..tasks.len()).collect();
     order.sort_by(|&a, &b| tasks[a].l0.total_cmp(&tasks[b].l0));
-    let (runs, Sharing { jobs, threads_each }) = run_side_by_side(
+    let (runs, sharing) = run_side_by_side(
         ctx,
         "wall pressure",
         seeds.len(),
@@ -288,10 +288,11 @@ pub(super) fn section(
     );
     let _ = writeln!(
         md,
-        "Every case is an ensemble of {} member(s), their fluid positions moved by up to {PERTURBATION:e} l0 by a generator \
-         seeded with the member number; each figure is the completed members' mean ± standard deviation [min–max]. \
-         Runtime: the members' mean, with {jobs} run(s) side by side on {threads_each} thread(s) each.\n",
-        seeds.len()
+        "{}",
+        sharing.paragraph(
+            seeds.len(),
+            "each figure is the completed members' mean ± standard deviation [min–max]."
+        )
     );
     let _ = writeln!(
         md,
