@@ -31,10 +31,15 @@ pub(super) fn section(
          below its hard limit, no particle leaving the domain, solver converged at every step), no fluid particle inside \
          a wall at the end (count of centres behind a wall face, and the deepest, in l0: the first wall layer's centres \
          sit 0.5 l0 behind the face, so a depth below 0.5 is a particle pressed into the wall's surface layer rather \
-         than through it), the fluid count conserved apart from what `outflow` removes, and few pairs closer than 0.5 l0 (largest count seen at any \
+         than through it), the fluid count conserved apart from what `outflow` and open edges remove, and few pairs closer than 0.5 l0 (largest count seen at any \
          sample shown). A step that ends with its fastest particle above {} times the Courant number its Δt was chosen for \
          (an impact's velocity jump comes within one step) is redone from its start at half the Δt, at most {} times \
-         (`time_step.retry_above`, `time_step.retries`{}); the redone steps are counted.\n",
+         (`time_step.retry_above`, `time_step.retries`{}); the redone steps are counted. The long dam break's tank is open \
+         above its 0.6 m walls, as the experiment's is (`open_edges` on the box's left, right and top edges, 0.04 m \
+         outside the side walls and 1.2 m above the floor): spray thrown over a wall or above the box is removed and \
+         counted (column \"removed\"), where until 97ca3b8 one such particle ended the run, which is how most of this case's failures in earlier \
+         revisions ended. A count of a few particles is spray; many would be an ejection the \
+         scheme caused.\n",
         rule.retry_above,
         rule.retries,
         if at_default {
@@ -100,9 +105,15 @@ pub fn cases() -> Vec<(&'static str, &'static str, Vec<String>)> {
             ],
         ),
         (
-            "dam break to T ≈ 8 (far-wall impact, plunging jet)",
+            // The tank is open above its walls, as in the experiment: spray
+            // that crosses the box's left, right or top edge (over a side
+            // wall or above the box) is removed and counted, not fatal.
+            "dam break to T ≈ 8 (far-wall impact, plunging jet; open tank)",
             "dam_break",
-            vec!["end_time=0.69".into()],
+            vec![
+                "end_time=0.69".into(),
+                r#"effects.open_edges.edges=["left","right","top"]"#.into(),
+            ],
         ),
         (
             "long hydrostatic run (4000 steps)",
