@@ -502,13 +502,12 @@ pub fn bore_command(
             .collect();
         let sum = crate::studies::validation::bore::BoreSummary::of(&mine);
         println!(
-            "| {} | {} | {} of {} | {} | {:.0} |",
+            "| {} | {} | {} | {} | {:.0} |",
             variant.name,
             crate::studies::variant_table::sound_speed_cell(variant, 1000.0),
-            sum.completed,
-            sum.members,
+            sum.members.completed_cell(),
             sum.error_cells().join(" | "),
-            sum.wall_seconds.mean,
+            sum.members.wall_seconds,
         );
     }
     Ok(ExitCode::SUCCESS)

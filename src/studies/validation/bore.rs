@@ -13,7 +13,7 @@
 use super::analytic;
 use super::case::{build, run_case, scene_error, RunInfo};
 pub use super::section::Verdict;
-use super::section::{colour, ensemble_status, progress, run_ensembles, Ctx, Depth};
+use super::section::{colour, progress, run_ensembles, Ctx, Depth, Members};
 use crate::config::scene::GeometryConfig;
 use crate::config::VariantConfig;
 use crate::math::{Real, STANDARD_GRAVITY};
@@ -227,35 +227,27 @@ impl Bore {
     }
 }
 
-/// An ensemble of bore runs summed up: every error's spread over the
-/// members that completed, and how many did.
-#[derive(Clone, Debug)]
-pub struct BoreSummary {
-    pub members: usize,
-    pub completed: usize,
+/// An ensemble of bore runs summed up: how its members ended, and every
+/// error's spread over the members that completed.
+pub struct BoreSummary<'a> {
+    pub members: Members<'a, Bore>,
     /// Relative errors of hm, S and um, and of the mass-flux speed S_q.
     pub hm: Spread,
     pub speed: Spread,
     pub velocity: Spread,
     pub mass_flux_speed: Spread,
-    pub wall_seconds: Spread,
-    /// The first diverged member's reason, by member order.
-    pub first_divergence: Option<String>,
 }
 
-impl BoreSummary {
-    pub fn of(runs: &[&Bore]) -> Self {
-        let done: Vec<&&Bore> = runs.iter().filter(|b| b.run.diverged.is_none()).collect();
-        let of = |f: &dyn Fn(&Bore) -> Real| Spread::of(done.iter().map(|b| f(b)));
+impl<'a> BoreSummary<'a> {
+    pub fn of(runs: &[&'a Bore]) -> Self {
+        let members = Members::of(runs, |b| &b.run);
+        let of = |f: &dyn Fn(&Bore) -> Real| Spread::of(members.completed.iter().map(|b| f(b)));
         Self {
-            members: runs.len(),
-            completed: done.len(),
             hm: of(&|b| b.errors.0),
             speed: of(&|b| b.errors.1),
             velocity: of(&|b| b.errors.2),
             mass_flux_speed: of(&|b| b.mass_flux_speed_error()),
-            wall_seconds: Spread::of(runs.iter().map(|b| b.run.wall_seconds)),
-            first_divergence: runs.iter().find_map(|b| b.run.diverged.clone()),
+            members,
         }
     }
 
@@ -265,24 +257,17 @@ impl BoreSummary {
     /// mean is outside by more than its standard deviation, otherwise
     /// undecided (the members straddle the target).
     pub fn verdict(&self, target: Real) -> Verdict {
-        if self.members == 0 || self.completed < self.members {
+        if self.members.count == 0 {
             return Verdict::Missed;
         }
-        Verdict::all([self.hm, self.speed, self.velocity].map(|e| Verdict::within(&e, target)))
+        self.members.judge(Verdict::all(
+            [self.hm, self.speed, self.velocity].map(|e| Verdict::within(&e, target)),
+        ))
     }
 
     /// The error cells of hm, S, S_q and um, in that order.
     pub fn error_cells(&self) -> [String; 4] {
         [self.hm, self.speed, self.mass_flux_speed, self.velocity].map(|e| e.cell_percent())
-    }
-
-    /// How the members ended, in a cell.
-    pub fn status(&self) -> String {
-        ensemble_status(
-            self.members,
-            self.completed,
-            self.first_divergence.as_deref(),
-        )
     }
 }
 
@@ -406,18 +391,17 @@ pub(super) fn section(
             let sum = BoreSummary::of(&e.results());
             let _ = writeln!(
                 md,
-                "| {ratio} | {} | {l0:.4} | {} of {} | {} | {} | {:.1} | {} |",
+                "| {ratio} | {} | {l0:.4} | {} | {} | {} | {:.1} | {} |",
                 ctx.vs[v].1.name,
-                sum.completed,
-                sum.members,
+                sum.members.completed_cell(),
                 sum.error_cells().join(" | "),
                 if (l0 - own_finest).abs() < 1e-12 {
                     sum.verdict(TARGET).cell()
                 } else {
                     ""
                 },
-                sum.wall_seconds.mean,
-                sum.status()
+                sum.members.wall_seconds,
+                sum.members.status()
             );
         }
         for (c, member, b) in
@@ -518,18 +502,23 @@ fn figure(
 mod tests {
     use super::*;
 
-    fn summary(hm: &[Real], diverged: usize) -> BoreSummary {
+    /// A summary whose hm errors are `hm`, the other errors small, and
+    /// `diverged` members more that did not complete (the verdict reads the
+    /// members' count and divergence, not their records).
+    fn summary(hm: &[Real], diverged: usize) -> BoreSummary<'static> {
         let e = Spread::of(hm.iter().copied());
         let small = Spread::of([0.0, 0.001]);
         BoreSummary {
-            members: hm.len() + diverged,
-            completed: hm.len(),
+            members: Members {
+                completed: Vec::new(),
+                count: hm.len() + diverged,
+                first_divergence: (diverged > 0).then(|| "escaped".to_string()),
+                wall_seconds: 0.0,
+            },
             hm: e,
             speed: small,
             velocity: small,
             mass_flux_speed: small,
-            wall_seconds: small,
-            first_divergence: (diverged > 0).then(|| "escaped".to_string()),
         }
     }
 

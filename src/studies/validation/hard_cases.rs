@@ -4,6 +4,7 @@
 use super::case::{build, stability_run, RunInfo};
 use super::section::{ensemble_status, progress, run_ensembles, status, Ctx};
 use crate::config::VariantConfig;
+use crate::math::Real;
 use crate::scene::Scene;
 use crate::studies::spread::{member_overrides, members, PERTURBATION};
 use crate::studies::StudyError;
@@ -19,7 +20,7 @@ pub(super) fn section(
     let built = built_cases()?;
     // The redo rule as the cases' scenes set it (their defaults, today).
     let rule = crate::time_step::Courant::default();
-    let at_default = built.iter().all(|(_, _, _, s)| match &s.config.time_step {
+    let at_default = built.iter().all(|(_, s)| match &s.config.time_step {
         crate::time_step::TimeStepConfig::Courant(c) => {
             (c.retry_above, c.retries) == (rule.retry_above, rule.retries)
         }
@@ -38,15 +39,16 @@ pub(super) fn section(
          above its 0.6 m walls, as the experiment's is (`open_edges` on the box's left, right and top edges, 0.04 m \
          outside the side walls and 1.2 m above the floor): spray thrown over a wall or above the box is removed and \
          counted (column \"removed\"), where until 97ca3b8 one such particle ended the run, which is how most of this case's failures in earlier \
-         revisions ended. A count of a few particles is spray; many would be an ejection the \
-         scheme caused.\n",
+         revisions ended. The status calls a removal above {} % of the fluid (worst member) an ejection \
+         the scheme caused, not spray.\n",
         rule.retry_above,
         rule.retries,
         if at_default {
             ", at their defaults in every case here"
         } else {
             "; the defaults, which some case's scene changes"
-        }
+        },
+        100.0 * SPRAY_LIMIT
     );
     let seeds = members(ctx.ensemble);
     let _ = writeln!(
@@ -69,19 +71,26 @@ pub(super) fn section(
         // In table order.
         |_| 0.0,
         |&(c, v), member| {
-            let (_, scene, sets, _) = &built[c];
-            let mut all = sets.clone();
+            let case = &built[c].0;
+            let mut all = case.overrides.clone();
             all.extend(member_overrides(member));
-            stability_run(&build(scene, &all)?, &vs[v].1)
+            stability_run(&build(case.scene, &all)?, &vs[v].1)
         },
-        |&(c, v), member, r| format!("{} {} {}", built[c].1, vs[v].1.name, progress(member, r)),
+        |&(c, v), member, r| {
+            format!(
+                "{} {} {}",
+                built[c].0.scene,
+                vs[v].1.name,
+                progress(member, r)
+            )
+        },
     )?;
     let mut scsv = String::from(CSV_HEADER);
     for e in &ensembles {
-        let (label, scene, _, _) = &built[e.case.0];
-        let _ = writeln!(md, "{}", row(label, &e.results()));
+        let case = &built[e.case.0].0;
+        let _ = writeln!(md, "{}", row(case, &e.results()));
         for (member, r) in &e.runs {
-            let _ = writeln!(scsv, "{}", csv_row(scene, *member, r));
+            let _ = writeln!(scsv, "{}", csv_row(case.scene, *member, r));
         }
     }
     std::fs::write(out.join("stability.csv"), scsv).map_err(|e| StudyError::io(out, e))?;
@@ -92,41 +101,63 @@ pub(super) fn section(
 const HEADER: &str = "| case | variant | particles | members completed | steps (mean) | redone steps (all members) | fluid start → end (+ removed) | max close pairs | behind a wall face (deepest, l0) | status |\n|---|---|---|---|---|---|---|---|---|---|";
 const CSV_HEADER: &str = "case,variant,member,particles,steps,rejected_steps,fluid_start,fluid_end,removed,max_close_pairs,inside_walls,max_penetration_l0,wall_seconds,diverged\n";
 
-/// The hard cases: label, scene file, overrides.
-pub fn cases() -> Vec<(&'static str, &'static str, Vec<String>)> {
+/// Above this fraction of the fluid removed through a case's open edges,
+/// its status calls the removal an ejection, not spray.
+const SPRAY_LIMIT: Real = 0.01;
+
+/// One hard case.
+pub struct HardCase {
+    pub label: &'static str,
+    /// Scene file name (in `scenes/`).
+    pub scene: &'static str,
+    pub overrides: Vec<String>,
+    /// Whether the case opens edges of its box, so that removed fluid is
+    /// spray up to [`SPRAY_LIMIT`] (the drop's outflow removes its splash
+    /// by design and is not judged).
+    pub open_edges: bool,
+}
+
+/// The hard cases.
+pub fn cases() -> Vec<HardCase> {
+    let case = |label, scene, overrides: &[&str], open_edges| HardCase {
+        label,
+        scene,
+        overrides: overrides.iter().map(|s| s.to_string()).collect(),
+        open_edges,
+    };
     vec![
-        (
+        case(
             "jet: h0 = 32 m through a 1 m opening, 3 s",
             "hydraulic_jump",
-            vec![
-                "geometry.h0=32".into(),
-                "l0=0.25".into(),
-                "end_time=3".into(),
-            ],
+            &["geometry.h0=32", "l0=0.25", "end_time=3"],
+            false,
         ),
-        (
-            // The tank is open above its walls, as in the experiment: spray
-            // that crosses the box's left, right or top edge (over a side
-            // wall or above the box) is removed and counted, not fatal.
+        // The tank is open above its walls, as in the experiment: spray
+        // that crosses the box's left, right or top edge (over a side
+        // wall or above the box) is removed and counted, not fatal.
+        case(
             "dam break to T ≈ 8 (far-wall impact, plunging jet; open tank)",
             "dam_break",
-            vec![
-                "end_time=0.69".into(),
-                r#"effects.open_edges.edges=["left","right","top"]"#.into(),
+            &[
+                "end_time=0.69",
+                r#"effects.open_edges.edges=["left","right","top"]"#,
             ],
+            true,
         ),
-        (
+        case(
             "long hydrostatic run (4000 steps)",
             "hydrostatic",
-            vec!["l0=0.05".into(), "end_time=4".into()],
+            &["l0=0.05", "end_time=4"],
+            false,
         ),
-        ("drop: free fall and impact on a floor", "drop", vec![]),
+        case("drop: free fall and impact on a floor", "drop", &[], false),
     ]
 }
 
 /// One table row for the members of a case and variant: the worst
 /// member's counts, the mean step count, how many completed.
-fn row(label: &str, runs: &[&RunInfo]) -> String {
+fn row(case: &HardCase, runs: &[&RunInfo]) -> String {
+    let label = case.label;
     let Some(first) = runs.first() else {
         return format!("| {label} | – | – | 0 of 0 | – | – | – | – | – | – |");
     };
@@ -139,10 +170,18 @@ fn row(label: &str, runs: &[&RunInfo]) -> String {
     let close = runs.iter().map(|r| r.max_close_pairs).max().unwrap_or(0);
     let inside = runs.iter().map(|r| r.inside_walls).max().unwrap_or(0);
     let deepest = runs.iter().map(|r| r.max_penetration).fold(0.0, f64::max);
-    let status = match runs.iter().find(|r| r.diverged.is_some()) {
+    let mut status = match runs.iter().find(|r| r.diverged.is_some()) {
         Some(r) if n == 1 => status(r),
         first => ensemble_status(n, completed, first.and_then(|r| r.diverged.as_deref())),
     };
+    if case.open_edges && removed as Real > SPRAY_LIMIT * first.fluid_start as Real {
+        let _ = write!(
+            status,
+            "; **{removed} of {} fluid particles removed** through the open edges (above {} %: an ejection, not spray)",
+            first.fluid_start,
+            100.0 * SPRAY_LIMIT
+        );
+    }
     format!(
         "| {label} | {} | {} | {completed} of {n} | {steps:.0} | {redone} | {} → {end} (+ {removed}) | {close} | {inside} ({deepest:.2}) | {status} |",
         first.variant, first.particles, first.fluid_start,
@@ -169,13 +208,13 @@ fn csv_row(scene: &str, member: Option<u32>, r: &RunInfo) -> String {
 }
 
 /// The hard cases with their scenes built (a bad override fails before any
-/// run): label, scene file, overrides, scene.
-fn built_cases() -> Result<Vec<(&'static str, &'static str, Vec<String>, Scene)>, StudyError> {
+/// run).
+fn built_cases() -> Result<Vec<(HardCase, Scene)>, StudyError> {
     cases()
         .into_iter()
-        .map(|(label, scene, sets)| {
-            let s = build(scene, &sets)?;
-            Ok((label, scene, sets, s))
+        .map(|c| {
+            let s = build(c.scene, &c.overrides)?;
+            Ok((c, s))
         })
         .collect()
 }
@@ -184,10 +223,49 @@ fn built_cases() -> Result<Vec<(&'static str, &'static str, Vec<String>, Scene)>
 /// (`mpslab hard-cases`: a quick look before a full `validate`).
 pub fn print(variants: &[VariantConfig]) -> Result<(), StudyError> {
     println!("{HEADER}");
-    for (label, _, _, s) in built_cases()? {
+    for (c, s) in built_cases()? {
         for v in variants {
-            println!("{}", row(label, &[&stability_run(&s, v)?]));
+            println!("{}", row(&c, &[&stability_run(&s, v)?]));
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A completed run of the open tank that removed `removed` of 800.
+    fn run(removed: usize) -> RunInfo {
+        RunInfo {
+            variant: "v".into(),
+            fluid_start: 800,
+            fluid_end: 800 - removed,
+            removed: removed as u64,
+            ..RunInfo::default()
+        }
+    }
+
+    /// Spray through an open edge is counted; above the limit the status
+    /// calls it an ejection; a case without open edges is not judged.
+    #[test]
+    fn open_tank_status_flags_an_ejection() {
+        let open = cases()
+            .into_iter()
+            .find(|c| c.open_edges)
+            .expect("an open case");
+        let closed = cases()
+            .into_iter()
+            .find(|c| c.scene == "drop")
+            .expect("the drop");
+        let cell = |c: &HardCase, removed| row(c, &[&run(removed)]);
+        assert!(
+            cell(&open, 8).ends_with("| completed |"),
+            "{}",
+            cell(&open, 8)
+        );
+        assert!(cell(&open, 9).contains("9 of 800 fluid particles removed"));
+        assert!(cell(&open, 407).contains("an ejection"));
+        assert!(cell(&closed, 407).ends_with("| completed |"));
+    }
 }

@@ -632,7 +632,7 @@ fn explanation(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]) {
          particles stay at {} √(gH) at the same spacings. The minimum-form variants still gain energy on it, and \
          some diverge. The hexagonal lattice's time-mean bottom error for `fast_symmetric` ({bias}) is a bias that \
          falls with l0: the reference's H_eff (the top row) is first-order accurate. The symmetric form is no \
-         cure-all: in the hard cases (section 5, square lattice) it still ejects particles in the long dam break. \
+         cure-all: which variants stay stable in the hard cases is in section 5. \
          Tuning did not help with the minimum form: a smaller relaxation coefficient or the mixed source term (tried \
          on `wendland_wide` at l0 = 0.05) left the RMS speed at 0.06–0.1 √(gH), and switching off the \
          negative-pressure clamp or setting the relaxation to 1 diverged.\n",

@@ -20,4 +20,5 @@ pub use bore::{bore, Bore, BoreMeasure};
 pub use case::{build, fluid_inside_walls, stability_run, RunInfo};
 pub use dam_break::{curve_error, dam_break, CurveError, DamBreak};
 pub use hydrostatic::{hydrostatic, Hydrostatic};
+pub use section::Members;
 pub use viscous::{viscous, Flow, Viscous};

@@ -69,7 +69,7 @@ pub(super) fn ensemble_status(members: usize, completed: usize, first: Option<&s
 }
 
 /// The members of one case of an ensemble, as they ended.
-pub(super) struct Members<'a, T> {
+pub struct Members<'a, T> {
     /// The completed members' results.
     pub completed: Vec<&'a T>,
     /// Members run.
