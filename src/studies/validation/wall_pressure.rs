@@ -33,6 +33,9 @@ use std::fmt::Write as _;
 pub const PEAK_BEFORE: Real = 3.5;
 pub const PLATEAU: (Real, Real) = (4.0, 5.5);
 pub const RUNNING_MEAN: Real = 0.2;
+/// Heights of sensors 1 and 3 above the floor over H (3 mm and 30 mm at
+/// H = 0.3 m, as `scenes/lobovsky.toml` places them).
+const SENSOR_HEIGHTS: (Real, Real) = (0.003 / 0.3, 0.03 / 0.3);
 
 /// One sensor against the experiment.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
@@ -215,6 +218,39 @@ impl SensorSummary {
     }
 }
 
+/// What hydrostatics says about the two plateaus together: sensor 1 sits
+/// below sensor 3, so a pressure hydrostatic in the vertical puts its
+/// plateau higher by their height difference (in p/(ρgH)); the experiment's
+/// and the runs' differences (`runs`: the completed members at the finest
+/// spacing, every variant) against it.
+fn hydrostatic_paragraph<'a>(md: &mut String, runs: impl Iterator<Item = &'a WallPressure>) {
+    let runs: Vec<&WallPressure> = runs.collect();
+    let Some(first) = runs.first() else {
+        return;
+    };
+    let gap = SENSOR_HEIGHTS.1 - SENSOR_HEIGHTS.0;
+    let (p1, p3) = (first.error1.plateau_ref, first.error3.plateau_ref);
+    let diff = Spread::of(runs.iter().map(|r| r.error1.plateau - r.error3.plateau));
+    let _ = writeln!(
+        md,
+        "**The two plateaus together.** Sensor 1 sits {:.0} mm below sensor 3, so a pressure that is hydrostatic in \
+         the vertical over the plateau puts sensor 1 {gap:.3} ρgH above sensor 3. The experiment's plateaus are \
+         {p1:.3} (sensor 1) and {p3:.3} (sensor 3): sensor 1 reads {:+.3} against sensor 3. In the runs (every \
+         completed member of every variant at the finest spacing, {} runs) sensor 1 reads {} against sensor 3. \
+         With sensor 3 exactly on the experiment, a plateau hydrostatic in the vertical would put sensor 1 at \
+         {:.3}, {:+.0} % off the experiment's: the two 10 % targets are met together only where the pressure grows \
+         towards the floor by less than hydrostatics (the experiment's falls), so part of every variant's sensor-1 miss is that \
+         difference, whatever the scheme (the experiment is 3-D and its sensors 8 mm across; neither is modelled \
+         here).\n",
+        1000.0 * 0.3 * gap,
+        p1 - p3,
+        runs.len(),
+        diff.cell(|x| format!("{x:.3}")),
+        p3 + gap,
+        100.0 * ((p3 + gap) / p1 - 1.0),
+    );
+}
+
 /// One case of the section: variant (index into the context's) and spacing.
 #[derive(Clone, Copy, Debug)]
 struct Case {
@@ -344,9 +380,17 @@ pub(super) fn section(
         }
     }
     let _ = writeln!(md);
+    let finest_l0 = *l0s.last().expect("resolutions");
+    hydrostatic_paragraph(
+        md,
+        ensembles
+            .iter()
+            .filter(|e| e.case.l0 == finest_l0)
+            .map(|e| Members::of(&e.results(), |r| &r.run))
+            .flat_map(|m| m.completed),
+    );
     std::fs::write(out.join("wall_pressure.csv"), csv).map_err(|e| StudyError::io(out, e))?;
     // The first member's series stands for its ensemble in the figures.
-    let finest_l0 = *l0s.last().expect("resolutions");
     let first_member = ensembles
         .first()
         .and_then(|e| e.runs.first())
