@@ -380,13 +380,13 @@ pub fn still_water_command(
     if !(l0 > 0.0 && end > 0.0) {
         return Err(CliError::Usage("--l0 and --end must be positive".into()));
     }
-    println!("| variant | c (m/s) | mean error | p/p_ref − 1 | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | wall s | status |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| variant | c (m/s) | mean error | p/p_ref − 1 | σp/(ρgH) | max |u|/√(gH) | 99th pct. | RMS | n/n⁰ − 1 floor, middle | wall s | status |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for path in variants {
         let v = crate::config::load_variant(path, &overrides)?;
         let h = crate::studies::validation::hydrostatic::hydrostatic(&v, lattice, l0, end, sets)?;
         println!(
-            "| {} | {} | {:.2} % | {:+.2} % | {:.2} % | {:.4} | {:.4} | {:.4} | {:.0} | {} |",
+            "| {} | {} | {:.2} % | {:+.2} % | {:.2} % | {:.4} | {:.4} | {:.4} | {:+.2} %, {:+.2} % | {:.0} | {} |",
             v.name,
             crate::studies::variant_table::sound_speed_cell(&v, 1000.0),
             100.0 * h.bottom_mean_error,
@@ -395,6 +395,8 @@ pub fn still_water_command(
             h.max_speed,
             h.p99_speed,
             h.rms_speed,
+            100.0 * h.density.floor,
+            100.0 * h.density.middle,
             h.run.wall_seconds,
             h.run.diverged.as_deref().unwrap_or("ok"),
         );

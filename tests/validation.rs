@@ -474,6 +474,28 @@ fn hexagonal_lattice_with_symmetric_gradient_keeps_still_water_still() {
         "mean error {}",
         still.bottom_mean_error
     );
+    // A number-density source holds the column at its static compression:
+    // at rest the equation gives (n − n⁰)/n⁰ = αp/γ, so the band near the
+    // floor (mean depth 0.95 H) and the middle band (0.5 H) should read
+    // α ρ g (0.95 H)/γ and α ρ g (0.5 H)/γ, 4.7e-4 and 2.5e-4 here (measured
+    // 7e-4 and 2e-4: the floor band's predicted positions crowd the wall).
+    // 3e-4 guards the measurement: a band against the square lattice's n⁰
+    // (20 % below the hexagonal one's for this kernel and radius) would
+    // read −17 %, and the two bands would not differ as the pressure does.
+    let v = variant("fast_symmetric", &[]);
+    let gamma = v.pressure.source.view().density_weight().unwrap();
+    let static_compression =
+        |depth: Real| v.pressure.compressibility * 1000.0 * STANDARD_GRAVITY * depth / gamma;
+    for (band, got, at) in [
+        ("floor", still.density.floor, 0.95),
+        ("middle", still.density.middle, 0.5),
+    ] {
+        let want = static_compression(at * still.depth);
+        assert!(
+            (got - want).abs() <= 3e-4,
+            "{band} band n/n0 - 1 = {got:.2e}, static compression {want:.2e}"
+        );
+    }
     // Measured 0.26 (square lattice) and 0.36 (minimum gradient): each alone
     // moves at tens of times the target.
     let square = run("fast_symmetric", Lattice::Square);

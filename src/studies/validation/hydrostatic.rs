@@ -49,11 +49,28 @@ pub struct Hydrostatic {
     pub max_speed_at: SpeedSite,
     /// Standard deviation of the free-surface height at the end, / l0.
     pub flatness: Real,
+    /// Time mean over the window of the mean number density / n⁰ − 1 in
+    /// two bands of the column, 3 l0 off the side walls: the lowest tenth
+    /// of the depth (`floor`) and the tenths from 0.4 to 0.6 (`middle`).
+    /// How far the column has compacted, and where.
+    pub density: Bands,
     /// (t, bottom-row mean pressure / reference).
     pub series: Vec<(Real, Real)>,
     /// (t, RMS fluid speed / √(g H)) over the whole run.
     pub speed_series: Vec<(Real, Real)>,
 }
+
+/// A figure in two depth bands of the tank (see [`Hydrostatic::density`]).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Bands {
+    pub floor: Real,
+    pub middle: Real,
+}
+
+/// Depth bands of [`Bands`], as fractions of the depth: the lowest tenth and
+/// the middle fifth.
+const FLOOR_BAND: (Real, Real) = (0.0, 0.1);
+const MIDDLE_BAND: (Real, Real) = (0.4, 0.6);
 
 /// Where a speed was measured (see [`Hydrostatic::max_speed_at`]).
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
@@ -80,6 +97,43 @@ struct HydroWatch {
     p99: Real,
     rms_series: Vec<(Real, Real)>,
     speeds: Vec<Real>,
+    /// Sums over the window's samples of each band's n/n⁰ − 1, and the
+    /// samples counted.
+    density_sum: Bands,
+    density_samples: usize,
+}
+
+impl HydroWatch {
+    /// Each band's mean number density / n⁰ − 1 in this snapshot (fluid
+    /// particles 3 l0 off the side walls; the number density of the last
+    /// pressure stage).
+    fn density_bands(&self, sim: &Simulation) -> Bands {
+        let p = &sim.particles;
+        let n0 = sim.constants.n0();
+        let band = |(lo, hi): (Real, Real)| {
+            let (mut s, mut c) = (0.0, 0usize);
+            for i in 0..p.len() {
+                let [x, y] = p.pos[i];
+                let inside = x >= self.x0 + 3.0 * self.l0
+                    && x <= self.x0 + self.width - 3.0 * self.l0
+                    && y >= lo * self.depth
+                    && y < hi * self.depth;
+                if p.kind[i] == Kind::Fluid && inside && i < sim.n.len() {
+                    s += sim.n[i];
+                    c += 1;
+                }
+            }
+            if c == 0 {
+                0.0
+            } else {
+                s / (c as Real * n0) - 1.0
+            }
+        };
+        Bands {
+            floor: band(FLOOR_BAND),
+            middle: band(MIDDLE_BAND),
+        }
+    }
 }
 
 impl Observer for HydroWatch {
@@ -109,6 +163,10 @@ impl Observer for HydroWatch {
         }
         if sim.time >= self.t_window {
             self.l2.push((e2 / r2).sqrt());
+            let d = self.density_bands(sim);
+            self.density_sum.floor += d.floor;
+            self.density_sum.middle += d.middle;
+            self.density_samples += 1;
         }
         // Speeds of every fluid particle: the RMS over the whole run (its
         // growth is the diagnosis), the maximum and the 99th percentile over
@@ -194,6 +252,8 @@ pub fn hydrostatic(
         p99: 0.0,
         rms_series: Vec::new(),
         speeds: Vec::new(),
+        density_sum: Bands::default(),
+        density_samples: 0,
     };
     let (r, run) = run_case(&scene, variant, &mut [&mut w], 0.05)?;
     let g = STANDARD_GRAVITY;
@@ -239,6 +299,13 @@ pub fn hydrostatic(
         },
         max_speed_at: w.max_site,
         flatness: flat,
+        density: {
+            let k = w.density_samples.max(1) as Real;
+            Bands {
+                floor: w.density_sum.floor / k,
+                middle: w.density_sum.middle / k,
+            }
+        },
         series: w.bottom.iter().map(|b| (b.0, b.1 / b.2)).collect(),
         speed_series: w.rms_series.iter().map(|&(t, u)| (t, u / u_ref)).collect(),
     })
@@ -265,7 +332,7 @@ pub(super) fn section(
          pressure, its RMS fluctuation σp/(ρgH), the L2 error of p over all fluid particles, the largest fluid speed over \
          √(gH) (with, to tell a few fast particles from a moving bulk, the largest 99th percentile of one snapshot's \
          speeds, the time-mean RMS speed, and where the fastest particle was: distance to the nearer side wall and depth \
-         below the initial surface, in l0), and the standard deviation of the free-surface height at the end (in l0). Targets for the best variant: \
+         below the initial surface, in l0), the standard deviation of the free-surface height at the end (in l0), and how far the column has compacted: the time-mean number density over n⁰, minus 1, of the fluid in the lowest tenth of the depth, 3 l0 off the side walls (the CSV also has the middle fifth). Targets for the best variant: \
          mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the square lattice's finest spacing runs {h_long} s, every other row {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
     );
     let mut cases: Vec<Case> = Vec::new();
@@ -321,9 +388,9 @@ pub(super) fn section(
             "each figure is the completed members' mean ± standard deviation [min–max], the place of the fastest particle is the fastest member's, and the targets are judged on the spread (marks in the order mean error, σ, max speed: ✓ met beyond the members' spread, ✗ missed beyond it or a member diverged, ~ the members straddle the target)."
         )
     );
-    let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | completed | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | targets | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| variant | lattice | l0 (m) | layers | completed | mean error | σp/(ρgH) | L2 | max \\|u\\|/√(gH) | 99th pct. | RMS | fastest at (wall, depth) | flatness (l0) | n/n⁰ − 1 at the floor | targets | wall s | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut hcsv = String::from(
-        "variant,lattice,l0,layers,member,mean_error,sigma,l2,max_speed,p99_speed,rms_speed,max_speed_wall_distance,max_speed_depth,max_speed_time,flatness,wall_seconds,diverged\n",
+        "variant,lattice,l0,layers,member,mean_error,sigma,l2,max_speed,p99_speed,rms_speed,max_speed_wall_distance,max_speed_depth,max_speed_time,flatness,density_floor,density_middle,wall_seconds,diverged\n",
     );
     for e in &ensembles {
         let Case {
@@ -341,7 +408,7 @@ pub(super) fn section(
                 let marks = m.marks(&s.verdicts());
                 let three = |x: Real| format!("{x:.3}");
                 format!(
-                    "{} | {} | {} | {} | {} | {} | {:.1}, {:.1} | {} | {marks}",
+                    "{} | {} | {} | {} | {} | {} | {:.1}, {:.1} | {} | {} | {marks}",
                     s.mean_error.cell_percent(),
                     s.sigma.cell_percent(),
                     s.l2.cell_percent(),
@@ -351,9 +418,10 @@ pub(super) fn section(
                     s.fastest_at.wall_distance,
                     s.fastest_at.depth,
                     s.flatness.cell(|x| format!("{x:.2}")),
+                    s.density_floor.cell_percent(),
                 )
             }
-            None => "– | – | – | – | – | – | – | – | ✗✗✗".into(),
+            None => "– | – | – | – | – | – | – | – | – | ✗✗✗".into(),
         };
         let _ = writeln!(
             md,
@@ -367,7 +435,7 @@ pub(super) fn section(
         for (member, h) in &e.runs {
             let _ = writeln!(
                 hcsv,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 vs[v].1.name,
                 lattice.name(),
                 l0,
@@ -383,6 +451,8 @@ pub(super) fn section(
                 h.max_speed_at.depth,
                 h.max_speed_at.time,
                 h.flatness,
+                h.density.floor,
+                h.density.middle,
                 h.run.wall_seconds,
                 h.run.diverged.is_some()
             );
@@ -424,6 +494,7 @@ struct HydrostaticSummary {
     /// Where the fastest member's fastest particle was.
     fastest_at: SpeedSite,
     flatness: Spread,
+    density_floor: Spread,
 }
 
 impl HydrostaticSummary {
@@ -441,6 +512,7 @@ impl HydrostaticSummary {
             rms_speed: of(&|h| h.rms_speed),
             fastest_at: fastest.max_speed_at,
             flatness: of(&|h| h.flatness),
+            density_floor: of(&|h| h.density.floor),
         })
     }
 
@@ -677,13 +749,50 @@ fn cmps_paragraph(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]
          {} off the hydrostatic one (– where none completed). `accurate` is `khayyer_gotoh` with only that term \
          changed to the symmetric p_i + p_j (the same source, correction, Laplacian, compressibility and sound \
          speed): {} of its members completed, the bottom pressure {} off, σp/(ρgH) {}, and its fastest particles \
-         at {} √(gH) (members' means). Why its bottom pressure is low is not settled here; one candidate is that \
-         the rate source HS has no term that pulls the number density back to n⁰ in water at rest.\n",
+         at {} √(gH) (members' means). {}\n",
         completed(kg),
         square(kg, |h| h.bottom_bias, signed),
         completed(acc),
         square(acc, |h| h.bottom_bias, signed),
         square(acc, |h| h.bottom_sigma, |x| format!("{:.1} %", 100.0 * x)),
         square(acc, |h| h.max_speed, |x| format!("{x:.3}")),
+        compaction(hydro, l0s),
     );
+}
+
+/// Why `accurate`'s bottom pressure is low: its column compacts (the
+/// figures read from `hydro`), with what a number-density term did about it
+/// (scratch runs, dated).
+fn compaction(hydro: &[(String, Hydrostatic)], l0s: &[Real]) -> String {
+    let signed = |x: Real| format!("{:+.1} %", 100.0 * x);
+    let square = |variant: &str, f: fn(&Hydrostatic) -> Real| {
+        per_spacing(hydro, variant, Lattice::Square, l0s, f, signed)
+    };
+    let (acc, fs) = ("accurate", "fast_symmetric");
+    let beside = if hydro.iter().any(|(n, _)| n == fs) {
+        format!(
+            ", where `{fs}`'s, held by its number-density source, stands at {}",
+            square(fs, |h| h.density.floor)
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "Its bottom pressure is low because its column compacts under its own pressure. Over the second half \
+         the number density of its lowest tenth stands {} above n⁰, and of its middle fifth {}, at l0 = {}{beside}. \
+         The rate source HS (with ECS) has no term that returns the density to n⁰ in water at rest. The symmetric \
+         gradient's pair term p_i + p_j does not vanish under a uniform pressure where the particles crowd to one \
+         side, so where the density rises towards the floor it pushes the particles up with the pressure itself. \
+         Part of the weight is held that way, and a lower pressure holds the rest: in a single run at l0 = 0.025 \
+         the pressure's slope over the middle of the tank was 0.94–0.95 ρg from t = 3 s on, while the density kept \
+         rising, about 0.5 % per second (December 2026, scratch run). Tanaka & Masunaga's number-density term \
+         (the source's `gamma`) returns the density to n⁰, but on the square lattice it turns the rearrangement \
+         into pressure noise, from a smaller γ the coarser the spacing. In single runs at l0 = 0.025 over 10 s, \
+         γ = 1e-4, 3e-4, 5e-4 and 1e-3 gave bottom errors −4.7, −2.5, −1.9 and −0.4 % with σp 0.4, 0.35, 2.7 \
+         and 18 % of ρgH (γ = 0: −6.9 %, 0.8 %). At l0 = 0.05 over 4 s, γ = 3e-4 already gave σp 11 % \
+         (December 2026, scratch runs).",
+        square(acc, |h| h.density.floor),
+        square(acc, |h| h.density.middle),
+        spacing_list(l0s),
+    )
 }
