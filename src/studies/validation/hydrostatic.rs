@@ -771,7 +771,7 @@ fn compaction(hydro: &[(String, Hydrostatic)], l0s: &[Real]) -> String {
     let (acc, fs) = ("accurate", "fast_symmetric");
     let beside = if hydro.iter().any(|(n, _)| n == fs) {
         format!(
-            ", where `{fs}`'s, held by its number-density source, stands at {}",
+            ", where `{fs}`'s, held by its number-density source, is {}",
             square(fs, |h| h.density.floor)
         )
     } else {
@@ -779,7 +779,7 @@ fn compaction(hydro: &[(String, Hydrostatic)], l0s: &[Real]) -> String {
     };
     format!(
         "Its bottom pressure is low because its column compacts under its own pressure. Over the second half \
-         the number density of its lowest tenth stands {} above n⁰, and of its middle fifth {}, at l0 = {}{beside}. \
+         n/n⁰ − 1 of its lowest tenth is {}, and of its middle fifth {}, at l0 = {}{beside}. \
          The rate source HS (with ECS) has no term that returns the density to n⁰ in water at rest. The symmetric \
          gradient's pair term p_i + p_j does not vanish under a uniform pressure where the particles crowd to one \
          side, so where the density rises towards the floor it pushes the particles up with the pressure itself. \
