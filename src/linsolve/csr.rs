@@ -18,6 +18,30 @@ pub fn row_pointers(ptr: &mut Vec<u32>, n: usize, len: impl Fn(usize) -> u32 + S
     ptr[n] as usize
 }
 
+/// Σ_k vals\[k\] · x(cols\[k\]) in four partial sums (entry k into sum
+/// k mod 4), added as (s₀ + s₁) + (s₂ + s₃). One running sum is a chain
+/// of dependent additions, a few cycles each, that leaves the gathers
+/// waiting; four chains let them overlap. Every sparse row product of the
+/// solvers (SpMV, triangular sweeps, the IC(0) inner products) goes through
+/// here. The order is fixed, so results are deterministic; they differ
+/// from an in-order sum in round-off only.
+#[inline(always)]
+pub fn gather_dot<V: Copy + Into<f64>>(cols: &[u32], vals: &[V], x: impl Fn(usize) -> f64) -> f64 {
+    let vals = &vals[..cols.len()];
+    let mut s = [0.0f64; 4];
+    let (c4, v4) = (cols.chunks_exact(4), vals.chunks_exact(4));
+    let (ct, vt) = (c4.remainder(), v4.remainder());
+    for (c, v) in c4.zip(v4) {
+        for l in 0..4 {
+            s[l] += v[l].into() * x(c[l] as usize);
+        }
+    }
+    for (l, (&c, &v)) in ct.iter().zip(vt).enumerate() {
+        s[l] += v.into() * x(c as usize);
+    }
+    (s[0] + s[1]) + (s[2] + s[3])
+}
+
 /// A square sparse matrix in compressed sparse row form with sorted column
 /// indices. `u32` indices: they were the fastest in SpMV here (NUMERICS.md).
 ///
@@ -71,18 +95,14 @@ impl CsrMatrix {
         (&self.col[a..b], &self.val[a..b])
     }
 
-    /// (A x)_i, summed in column order.
+    /// (A x)_i ([`gather_dot`]'s four partial sums).
     #[inline(always)]
     pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (c, v) = self.row(i);
-        let mut s = 0.0;
-        for (&j, &a) in c.iter().zip(v) {
-            s += a * x[j as usize];
-        }
-        s
+        gather_dot(c, v, |j| x[j])
     }
 
-    /// y = A x (rows in parallel, each row summed in order: deterministic).
+    /// y = A x (rows in parallel, each row summed in a fixed order: deterministic).
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         y.par_iter_mut()
             .with_min_len(1024)

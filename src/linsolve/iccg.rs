@@ -1,4 +1,5 @@
 use super::cg::{pcg, PcgWork, TeamPrecond};
+use super::csr::gather_dot;
 use super::deflation::{Deflation, DeflationView};
 use super::team::{self, Team};
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
@@ -560,11 +561,15 @@ impl Ic0 {
     #[inline(always)]
     unsafe fn sweep(&self, p: usize, s: f64, z: SharedSlice) {
         let (ptr, col, val) = (&self.l_ptr, &self.l_col, &self.l_val);
-        let mut s = s;
-        for k in *ptr.get_unchecked(p) as usize..*ptr.get_unchecked(p + 1) as usize {
-            s -= *val.get_unchecked(k) as f64 * *z.0.add(*col.get_unchecked(k) as usize);
-        }
-        *z.0.add(*self.order.get_unchecked(p) as usize) = s * *self.inv_diag.get_unchecked(p);
+        let (a, b) = (
+            *ptr.get_unchecked(p) as usize,
+            *ptr.get_unchecked(p + 1) as usize,
+        );
+        let sum = gather_dot(col.get_unchecked(a..b), val.get_unchecked(a..b), |j| {
+            *z.0.add(j)
+        });
+        *z.0.add(*self.order.get_unchecked(p) as usize) =
+            (s - sum) * *self.inv_diag.get_unchecked(p);
     }
 
     /// One step of the backward solve Lᵀ x = y by columns of Lᵀ (the rows
@@ -665,16 +670,14 @@ fn factorise_rows(
                     // DIC: L_ij = a_ij / √d_j, no inner product.
                     let ja = l_ptr[pj] as usize - e0;
                     let jb = if dic { ja } else { l_ptr[pj + 1] as usize - e0 };
-                    let mut s = 0.0f64;
-                    for e in ja..jb {
-                        // SAFETY: row pj precedes row p in the same part (range or
-                        // separator), so its entries lie in col/val, and its columns
-                        // are rows this part reaches, inside `marker`.
-                        unsafe {
-                            s += *marker.get_unchecked(*col.get_unchecked(e) as usize - lo)
-                                * *val.get_unchecked(e) as f64;
-                        }
-                    }
+                    // SAFETY: row pj precedes row p in the same part (range or
+                    // separator), so its entries lie in col/val, and its columns
+                    // are rows this part reaches, inside `marker`.
+                    let s = unsafe {
+                        gather_dot(col.get_unchecked(ja..jb), val.get_unchecked(ja..jb), |j| {
+                            *marker.get_unchecked(j - lo)
+                        })
+                    };
                     let l = ((v[k] - s) * inv[pj - q0]) as f32;
                     col[rs + len] = j;
                     val[rs + len] = l;

@@ -18,7 +18,7 @@ mod team;
 
 pub use cg::{Cg, CgParams};
 pub use cholesky::{Cholesky, CholeskyParams};
-pub use csr::{row_pointers, CsrMatrix};
+pub use csr::{gather_dot, row_pointers, CsrMatrix};
 pub use iccg::{Factor, Ic0, Iccg, IccgParams};
 
 use crate::choice::{Param, Range};

@@ -222,6 +222,29 @@ fn ic0_is_exact_on_a_tridiagonal_matrix() {
     );
 }
 
+/// The four-lane gathered product reads every entry once, whatever the
+/// row length (the tail after the last full group of four included):
+/// small integers make every partial sum exact, so any order gives the
+/// same bits, and a skipped or doubled entry would show.
+#[test]
+fn gather_dot_sums_every_entry_of_every_row_length() {
+    let x: Vec<f64> = (0..40).map(|k| (k % 7) as f64 - 3.0).collect();
+    for len in 0..=11usize {
+        let cols: Vec<u32> = (0..len).map(|k| (3 * k as u32 + 1) % 40).collect();
+        let vals: Vec<f32> = (0..len).map(|k| (k as f32) - 4.0).collect();
+        let expected: f64 = cols
+            .iter()
+            .zip(&vals)
+            .map(|(&c, &v)| v as f64 * x[c as usize])
+            .sum();
+        assert_eq!(
+            gather_dot(&cols, &vals, |j| x[j]),
+            expected,
+            "row length {len}"
+        );
+    }
+}
+
 /// Guards SpMV against sprs's product on a random-valued sparse matrix.
 #[test]
 fn spmv_matches_sprs() {
