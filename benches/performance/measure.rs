@@ -107,6 +107,7 @@ fn option_configs() -> Vec<(&'static str, &'static str, Vec<&'static str>)> {
         ("khayyer_gotoh", "khayyer_gotoh", vec![]),
         ("tanaka_masunaga", "tanaka_masunaga", vec![]),
         ("hs_symmetric_gc", "hs_symmetric_gc", vec![]),
+        ("accurate", "accurate", vec![]),
     ]
 }
 

@@ -72,6 +72,10 @@ pub struct Bands {
 const FLOOR_BAND: (Real, Real) = (0.0, 0.1);
 const MIDDLE_BAND: (Real, Real) = (0.4, 0.6);
 
+/// How far from the side walls, in l0, the bands are read: the walls'
+/// own truncated kernels stay out of the figure.
+const WALL_MARGIN: Real = 3.0;
+
 /// Where a speed was measured (see [`Hydrostatic::max_speed_at`]).
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct SpeedSite {
@@ -105,24 +109,30 @@ struct HydroWatch {
 
 impl HydroWatch {
     /// Each band's mean number density / n⁰ − 1 in this snapshot (fluid
-    /// particles 3 l0 off the side walls; the number density of the last
-    /// pressure stage).
+    /// particles [`WALL_MARGIN`] l0 off the side walls; the number density
+    /// of the last pressure stage), both bands in one pass.
     fn density_bands(&self, sim: &Simulation) -> Bands {
         let p = &sim.particles;
-        let n0 = sim.constants.n0();
-        let band = |(lo, hi): (Real, Real)| {
-            let (mut s, mut c) = (0.0, 0usize);
-            for i in 0..p.len() {
-                let [x, y] = p.pos[i];
-                let inside = x >= self.x0 + 3.0 * self.l0
-                    && x <= self.x0 + self.width - 3.0 * self.l0
-                    && y >= lo * self.depth
-                    && y < hi * self.depth;
-                if p.kind[i] == Kind::Fluid && inside && i < sim.n.len() {
-                    s += sim.n[i];
-                    c += 1;
+        let (x_lo, x_hi) = (
+            self.x0 + WALL_MARGIN * self.l0,
+            self.x0 + self.width - WALL_MARGIN * self.l0,
+        );
+        let within = |y: Real, (lo, hi): (Real, Real)| y >= lo * self.depth && y < hi * self.depth;
+        let (mut floor, mut middle) = ((0.0, 0usize), (0.0, 0usize));
+        for i in 0..p.len().min(sim.n.len()) {
+            let [x, y] = p.pos[i];
+            if p.kind[i] != Kind::Fluid || x < x_lo || x > x_hi {
+                continue;
+            }
+            for (band, sum) in [(FLOOR_BAND, &mut floor), (MIDDLE_BAND, &mut middle)] {
+                if within(y, band) {
+                    sum.0 += sim.n[i];
+                    sum.1 += 1;
                 }
             }
+        }
+        let n0 = sim.constants.n0();
+        let mean = |(s, c): (Real, usize)| {
             if c == 0 {
                 0.0
             } else {
@@ -130,8 +140,8 @@ impl HydroWatch {
             }
         };
         Bands {
-            floor: band(FLOOR_BAND),
-            middle: band(MIDDLE_BAND),
+            floor: mean(floor),
+            middle: mean(middle),
         }
     }
 }
@@ -661,6 +671,22 @@ fn per_spacing(
         .join(", ")
 }
 
+/// A fraction as a signed percentage, one decimal: +4.7 %.
+fn signed_percent(x: Real) -> String {
+    format!("{:+.1} %", 100.0 * x)
+}
+
+/// [`per_spacing`] on the square lattice.
+fn square_row(
+    hydro: &[(String, Hydrostatic)],
+    variant: &str,
+    l0s: &[Real],
+    f: fn(&Hydrostatic) -> Real,
+    fmt: fn(Real) -> String,
+) -> String {
+    per_spacing(hydro, variant, Lattice::Square, l0s, f, fmt)
+}
+
 /// What the table shows, and why; its figures are read from `hydro` (means
 /// over the completed members at the spacings `l0s`).
 fn explanation(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]) {
@@ -723,9 +749,9 @@ fn cmps_paragraph(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]
         return;
     }
     let square = |variant: &str, f: fn(&Hydrostatic) -> Real, fmt: fn(Real) -> String| {
-        per_spacing(hydro, variant, Lattice::Square, l0s, f, fmt)
+        square_row(hydro, variant, l0s, f, fmt)
     };
-    let signed = |x: Real| format!("{:+.1} %", 100.0 * x);
+    let signed = signed_percent;
     let completed = |variant: &str| {
         l0s.iter()
             .map(|&l0| {
@@ -764,9 +790,8 @@ fn cmps_paragraph(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]
 /// figures read from `hydro`), with what a number-density term did about it
 /// (scratch runs, dated).
 fn compaction(hydro: &[(String, Hydrostatic)], l0s: &[Real]) -> String {
-    let signed = |x: Real| format!("{:+.1} %", 100.0 * x);
     let square = |variant: &str, f: fn(&Hydrostatic) -> Real| {
-        per_spacing(hydro, variant, Lattice::Square, l0s, f, signed)
+        square_row(hydro, variant, l0s, f, signed_percent)
     };
     let (acc, fs) = ("accurate", "fast_symmetric");
     let beside = if hydro.iter().any(|(n, _)| n == fs) {

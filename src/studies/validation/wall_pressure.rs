@@ -33,9 +33,9 @@ use std::fmt::Write as _;
 pub const PEAK_BEFORE: Real = 3.5;
 pub const PLATEAU: (Real, Real) = (4.0, 5.5);
 pub const RUNNING_MEAN: Real = 0.2;
-/// Heights of sensors 1 and 3 above the floor over H (3 mm and 30 mm at
-/// H = 0.3 m, as `scenes/lobovsky.toml` places them).
-const SENSOR_HEIGHTS: (Real, Real) = (0.003 / 0.3, 0.03 / 0.3);
+/// The water column's height H of `scenes/lobovsky.toml` (m): the scale of
+/// time and pressure.
+const COLUMN_HEIGHT: Real = 0.3;
 
 /// One sensor against the experiment.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
@@ -119,6 +119,9 @@ pub struct WallPressure {
     pub sensor3: Vec<(Real, Real)>,
     pub error1: SensorError,
     pub error3: SensorError,
+    /// Heights of sensors 1 and 3 above the floor over H, as the scene's
+    /// pressure probes place them.
+    pub heights: [Real; 2],
 }
 
 struct SensorWatch {
@@ -156,7 +159,7 @@ pub fn wall_pressure(
     }
     all.extend(sets.iter().cloned());
     let scene = build("lobovsky", &all)?;
-    let h = 0.3;
+    let h = COLUMN_HEIGHT;
     let rho = scene.config.fluid.density;
     let probes: Vec<ProbeConfig> = scene
         .config
@@ -165,6 +168,11 @@ pub fn wall_pressure(
         .filter(|p| matches!(p, ProbeConfig::Pressure(_)))
         .cloned()
         .collect();
+    let height = |k: usize| match probes.get(k) {
+        Some(ProbeConfig::Pressure(p)) => p.at[1] / h,
+        _ => Real::NAN,
+    };
+    let heights = [height(0), height(1)];
     let mut w = SensorWatch {
         probes,
         t_scale: (STANDARD_GRAVITY / h).sqrt(),
@@ -179,6 +187,7 @@ pub fn wall_pressure(
         error3: compare(&s3, &lobovsky_pressure(3)),
         sensor1: s1,
         sensor3: s3,
+        heights,
     })
 }
 
@@ -228,7 +237,7 @@ fn hydrostatic_paragraph<'a>(md: &mut String, runs: impl Iterator<Item = &'a Wal
     let Some(first) = runs.first() else {
         return;
     };
-    let gap = SENSOR_HEIGHTS.1 - SENSOR_HEIGHTS.0;
+    let gap = first.heights[1] - first.heights[0];
     let (p1, p3) = (first.error1.plateau_ref, first.error3.plateau_ref);
     let diff = Spread::of(runs.iter().map(|r| r.error1.plateau - r.error3.plateau));
     let _ = writeln!(
@@ -242,7 +251,7 @@ fn hydrostatic_paragraph<'a>(md: &mut String, runs: impl Iterator<Item = &'a Wal
          towards the floor by less than hydrostatics (the experiment's falls), so part of every variant's sensor-1 miss is that \
          difference, whatever the scheme (the experiment is 3-D and its sensors 8 mm across; neither is modelled \
          here).\n",
-        1000.0 * 0.3 * gap,
+        1000.0 * COLUMN_HEIGHT * gap,
         p1 - p3,
         runs.len(),
         diff.cell(|x| format!("{x:.3}")),
@@ -267,8 +276,15 @@ pub(super) fn section(
 ) -> Result<(), StudyError> {
     let (out, depth, vs) = (ctx.out, ctx.depth, ctx.vs);
     let (l0s, end): (Vec<Real>, Option<Real>) = match depth {
-        Depth::Quick => (vec![0.3 / 20.0], Some(0.8)),
-        Depth::Full => (vec![0.3 / 20.0, 0.3 / 30.0, 0.3 / 40.0], None),
+        Depth::Quick => (vec![COLUMN_HEIGHT / 20.0], Some(0.8)),
+        Depth::Full => (
+            vec![
+                COLUMN_HEIGHT / 20.0,
+                COLUMN_HEIGHT / 30.0,
+                COLUMN_HEIGHT / 40.0,
+            ],
+            None,
+        ),
     };
     let cases: Vec<Case> = (0..vs.len())
         .flat_map(|variant| l0s.iter().map(move |&l0| Case { variant, l0 }))
@@ -350,7 +366,7 @@ pub(super) fn section(
                     "| {} | {:.4} | {:.0} | {sensor} | {} | {cells} | {marks} | {removed} | {:.0} | {} |",
                     vs[v].1.name,
                     l0,
-                    0.3 / l0,
+                    COLUMN_HEIGHT / l0,
                     m.completed_cell(),
                     m.wall_seconds,
                     m.status(),
