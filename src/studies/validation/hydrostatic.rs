@@ -50,7 +50,7 @@ pub struct Hydrostatic {
     /// Standard deviation of the free-surface height at the end, / l0.
     pub flatness: Real,
     /// Time mean over the window of the mean number density / n⁰ − 1 in
-    /// two bands of the column, 3 l0 off the side walls: the lowest tenth
+    /// two bands of the column, [`WALL_MARGIN`] l0 off the side walls: the lowest tenth
     /// of the depth (`floor`) and the tenths from 0.4 to 0.6 (`middle`).
     /// How far the column has compacted, and where.
     pub density: Bands,
@@ -107,31 +107,48 @@ struct HydroWatch {
     density_samples: usize,
 }
 
-impl HydroWatch {
-    /// Each band's mean number density / n⁰ − 1 in this snapshot (fluid
-    /// particles [`WALL_MARGIN`] l0 off the side walls; the number density
-    /// of the last pressure stage), both bands in one pass.
-    fn density_bands(&self, sim: &Simulation) -> Bands {
-        let p = &sim.particles;
-        let (x_lo, x_hi) = (
-            self.x0 + WALL_MARGIN * self.l0,
-            self.x0 + self.width - WALL_MARGIN * self.l0,
-        );
-        let within = |y: Real, (lo, hi): (Real, Real)| y >= lo * self.depth && y < hi * self.depth;
-        let (mut floor, mut middle) = ((0.0, 0usize), (0.0, 0usize));
-        for i in 0..p.len().min(sim.n.len()) {
-            let [x, y] = p.pos[i];
-            if p.kind[i] != Kind::Fluid || x < x_lo || x > x_hi {
-                continue;
-            }
-            for (band, sum) in [(FLOOR_BAND, &mut floor), (MIDDLE_BAND, &mut middle)] {
-                if within(y, band) {
-                    sum.0 += sim.n[i];
-                    sum.1 += 1;
-                }
+/// One snapshot's sums of the number density in each band (fluid
+/// particles [`WALL_MARGIN`] l0 off the side walls), gathered in the
+/// observer's pass over the particles.
+struct BandSums {
+    x: (Real, Real),
+    depth: Real,
+    floor: (Real, usize),
+    middle: (Real, usize),
+}
+
+impl BandSums {
+    fn new(w: &HydroWatch) -> Self {
+        Self {
+            x: (
+                w.x0 + WALL_MARGIN * w.l0,
+                w.x0 + w.width - WALL_MARGIN * w.l0,
+            ),
+            depth: w.depth,
+            floor: (0.0, 0),
+            middle: (0.0, 0),
+        }
+    }
+
+    /// A fluid particle at `r` with number density `n`.
+    fn add(&mut self, [x, y]: crate::math::Vector, n: Real) {
+        if x < self.x.0 || x > self.x.1 {
+            return;
+        }
+        let depth = self.depth;
+        for (band, sum) in [
+            (FLOOR_BAND, &mut self.floor),
+            (MIDDLE_BAND, &mut self.middle),
+        ] {
+            if y >= band.0 * depth && y < band.1 * depth {
+                sum.0 += n;
+                sum.1 += 1;
             }
         }
-        let n0 = sim.constants.n0();
+    }
+
+    /// Each band's mean n / n⁰ − 1 (0 for an empty band).
+    fn means(&self, n0: Real) -> Bands {
         let mean = |(s, c): (Real, usize)| {
             if c == 0 {
                 0.0
@@ -140,8 +157,8 @@ impl HydroWatch {
             }
         };
         Bands {
-            floor: mean(floor),
-            middle: mean(middle),
+            floor: mean(self.floor),
+            middle: mean(self.middle),
         }
     }
 }
@@ -155,9 +172,15 @@ impl Observer for HydroWatch {
         let g = STANDARD_GRAVITY;
         let (mut sp, mut sr, mut n) = (0.0, 0.0, 0);
         let (mut e2, mut r2) = (0.0, 0.0);
+        // The number density of the last pressure stage, in the window.
+        let in_window = sim.time >= self.t_window;
+        let mut bands = BandSums::new(self);
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
+            }
+            if in_window && i < sim.n.len() {
+                bands.add(p.pos[i], sim.n[i]);
             }
             let pref = analytic::hydrostatic(p.pos[i][1], self.top_row, self.rho, g);
             e2 += (p.pressure[i] - pref).powi(2);
@@ -171,9 +194,9 @@ impl Observer for HydroWatch {
         if n > 0 {
             self.bottom.push((sim.time, sp / n as Real, sr / n as Real));
         }
-        if sim.time >= self.t_window {
+        if in_window {
             self.l2.push((e2 / r2).sqrt());
-            let d = self.density_bands(sim);
+            let d = bands.means(sim.constants.n0());
             self.density_sum.floor += d.floor;
             self.density_sum.middle += d.middle;
             self.density_samples += 1;
@@ -342,7 +365,7 @@ pub(super) fn section(
          pressure, its RMS fluctuation σp/(ρgH), the L2 error of p over all fluid particles, the largest fluid speed over \
          √(gH) (with, to tell a few fast particles from a moving bulk, the largest 99th percentile of one snapshot's \
          speeds, the time-mean RMS speed, and where the fastest particle was: distance to the nearer side wall and depth \
-         below the initial surface, in l0), the standard deviation of the free-surface height at the end (in l0), and how far the column has compacted: the time-mean number density over n⁰, minus 1, of the fluid in the lowest tenth of the depth, 3 l0 off the side walls (the CSV also has the middle fifth). Targets for the best variant: \
+         below the initial surface, in l0), the standard deviation of the free-surface height at the end (in l0), and how far the column has compacted: the time-mean number density over n⁰, minus 1, of the fluid in the lowest tenth of the depth, {WALL_MARGIN} l0 off the side walls (the CSV also has the middle fifth). Targets for the best variant: \
          mean error ≤ 1 %, σ ≤ 2 %, max |u|/√(gH) ≤ 0.02 on the square lattice with at least 40 layers over 10 s (the square lattice's finest spacing runs {h_long} s, every other row {h_end} s). The scene names gravity only: no collision or other stabilisation acts, whatever the variant's `stabilisation`.\n"
     );
     let mut cases: Vec<Case> = Vec::new();
