@@ -21,10 +21,11 @@ pub fn row_pointers(ptr: &mut Vec<u32>, n: usize, len: impl Fn(usize) -> u32 + S
 /// Σ_k vals\[k\] · x(cols\[k\]) in four partial sums (entry k into sum
 /// k mod 4), added as (s₀ + s₁) + (s₂ + s₃). One running sum is a chain
 /// of dependent additions, a few cycles each, that leaves the gathers
-/// waiting; four chains let them overlap. Every sparse row product of the
-/// solvers (SpMV, triangular sweeps, the IC(0) inner products) goes through
-/// here. The order is fixed, so results are deterministic; they differ
-/// from an in-order sum in round-off only.
+/// waiting; four chains let them overlap. The SpMV, the IC(0) forward
+/// sweep and the IC(0) factorisation's inner products go through here (the
+/// backward sweep scatters, with no running sum). The order is fixed, so
+/// results are deterministic; they differ from an in-order sum in round-off
+/// only.
 #[inline(always)]
 pub fn gather_dot<V: Copy + Into<f64>>(cols: &[u32], vals: &[V], x: impl Fn(usize) -> f64) -> f64 {
     let vals = &vals[..cols.len()];
