@@ -28,16 +28,22 @@ fn viscosity_variant(scheme: &str, wall: &str) -> VariantConfig {
     v
 }
 
-/// The stability criteria of the validation issue, for one finished run.
-/// The cap on pairs closer than 0.5 l0 is per run, a few times what the run
-/// measured (impacts make a few transiently; a collapsing lattice, hundreds).
-fn assert_stable(what: &str, r: &RunInfo, close_cap: usize) {
+/// The run completed, and every fluid particle is either still there or
+/// was removed by an effect that counts it.
+fn assert_completed_without_loss(what: &str, r: &RunInfo) {
     assert!(r.diverged.is_none(), "{what}: diverged: {:?}", r.diverged);
     assert_eq!(
         r.fluid_end as u64 + r.removed,
         r.fluid_start as u64,
         "{what}: fluid particles lost"
     );
+}
+
+/// The stability criteria of the validation issue, for one finished run.
+/// The cap on pairs closer than 0.5 l0 is per run, a few times what the run
+/// measured (impacts make a few transiently; a collapsing lattice, hundreds).
+fn assert_stable(what: &str, r: &RunInfo, close_cap: usize) {
+    assert_completed_without_loss(what, r);
     // A centre up to half a spacing behind the face sits in the wall's
     // surface layer (whose centres are at 0.5 l0); beyond that it went through.
     assert!(
@@ -384,12 +390,7 @@ fn jet_from_a_32_m_column_stays_stable_with_each_solver_and_detector() {
     v.free_surface = toml::from_str("kind = \"neighbour_count\"").unwrap();
     let r = cases::stability_run(&s, &v).unwrap();
     let what = "jet fast, free surface neighbour_count";
-    assert!(r.diverged.is_none(), "{what}: diverged: {:?}", r.diverged);
-    assert_eq!(
-        r.fluid_end as u64 + r.removed,
-        r.fluid_start as u64,
-        "{what}: fluid particles lost"
-    );
+    assert_completed_without_loss(what, &r);
     println!(
         "{what}: {} steps, {} behind a face (deepest {:.2} l0, not bounded here)",
         r.steps, r.inside_walls, r.max_penetration

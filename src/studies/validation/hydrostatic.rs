@@ -111,7 +111,8 @@ struct HydroWatch {
 /// particles [`WALL_MARGIN`] l0 off the side walls), gathered in the
 /// observer's pass over the particles.
 struct BandSums {
-    x: (Real, Real),
+    /// The x range read: [`WALL_MARGIN`] l0 inside each side wall.
+    x_range: (Real, Real),
     depth: Real,
     floor: (Real, usize),
     middle: (Real, usize),
@@ -120,7 +121,7 @@ struct BandSums {
 impl BandSums {
     fn new(w: &HydroWatch) -> Self {
         Self {
-            x: (
+            x_range: (
                 w.x0 + WALL_MARGIN * w.l0,
                 w.x0 + w.width - WALL_MARGIN * w.l0,
             ),
@@ -130,9 +131,9 @@ impl BandSums {
         }
     }
 
-    /// A fluid particle at `r` with number density `n`.
+    /// A fluid particle at (x, y) with number density `n`.
     fn add(&mut self, [x, y]: crate::math::Vector, n: Real) {
-        if x < self.x.0 || x > self.x.1 {
+        if x < self.x_range.0 || x > self.x_range.1 {
             return;
         }
         let depth = self.depth;

@@ -169,10 +169,13 @@ pub fn wall_pressure(
         .cloned()
         .collect();
     let height = |k: usize| match probes.get(k) {
-        Some(ProbeConfig::Pressure(p)) => p.at[1] / h,
-        _ => Real::NAN,
+        Some(ProbeConfig::Pressure(p)) => Ok(p.at[1] / h),
+        _ => Err(super::case::scene_error(
+            "lobovsky",
+            "needs two pressure probes, sensors 1 and 3, in that order",
+        )),
     };
-    let heights = [height(0), height(1)];
+    let heights = [height(0)?, height(1)?];
     let mut w = SensorWatch {
         probes,
         t_scale: (STANDARD_GRAVITY / h).sqrt(),
