@@ -775,7 +775,6 @@ fn cmps_paragraph(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]
     let square = |variant: &str, f: fn(&Hydrostatic) -> Real, fmt: fn(Real) -> String| {
         square_row(hydro, variant, l0s, f, fmt)
     };
-    let signed = signed_percent;
     let completed = |variant: &str| {
         l0s.iter()
             .map(|&l0| {
@@ -801,9 +800,9 @@ fn cmps_paragraph(md: &mut String, hydro: &[(String, Hydrostatic)], l0s: &[Real]
          speed): {} of its members completed, the bottom pressure {} off, σp/(ρgH) {}, and its fastest particles \
          at {} √(gH) (members' means). {}\n",
         completed(kg),
-        square(kg, |h| h.bottom_bias, signed),
+        square(kg, |h| h.bottom_bias, signed_percent),
         completed(acc),
-        square(acc, |h| h.bottom_bias, signed),
+        square(acc, |h| h.bottom_bias, signed_percent),
         square(acc, |h| h.bottom_sigma, |x| format!("{:.1} %", 100.0 * x)),
         square(acc, |h| h.max_speed, |x| format!("{x:.3}")),
         compaction(hydro, l0s),
