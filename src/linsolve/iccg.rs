@@ -44,10 +44,14 @@ pub struct IccgParams {
     /// (fewer entries to factorise and sweep). 0 keeps every entry.
     /// Default 0.
     pub drop: f64,
-    /// Which incomplete factor: `ic0` (the full IC(0)) or `dic` (diagonal
+    /// Which incomplete factor: `ic0` (the full IC(0)), `dic` (diagonal
     /// incomplete Cholesky: only the pivots are modified, the off-diagonal
-    /// entries are A's). Default `ic0`.
+    /// entries are A's) or `mdic` (DIC with pivots that keep A's row sums).
+    /// Default `ic0`.
     pub factor: Factor,
+    /// Relaxation ω of `mdic` (0: DIC, 1: row sums kept exactly). Default
+    /// [`MDIC_OMEGA`].
+    pub omega: f64,
 }
 
 /// The incomplete factor of [`Ic0`].
@@ -62,7 +66,19 @@ pub enum Factor {
     /// (the D-ILU of Pommerell 1992, ETH Zürich thesis; OpenFOAM's DIC): no
     /// inner products, so a cheaper build, and as many sweeps.
     Dic,
+    /// Modified DIC: the pivots chosen so that M keeps A's row sums, M e =
+    /// A e, relaxed by ω (`omega`, default [`MDIC_OMEGA`]): d_i = a_ii −
+    /// Σ_{j≺i} a_ij (a_ij + ω (s_j − a_ij)) / d_j, with s_j the sum of row
+    /// j's entries after j in the elimination order (Gustafsson 1978, BIT
+    /// 18:142, for the modified IC; relaxed as in Axelsson & Lindskog
+    /// 1986, Numer. Math. 48:479). A row whose pivot would fall below a
+    /// quarter of DIC's keeps DIC's. As cheap to build as DIC.
+    Mdic,
 }
+
+/// Default relaxation ω of [`Factor::Mdic`] (1: row sums kept exactly;
+/// 0: DIC).
+pub const MDIC_OMEGA: f64 = 0.97;
 
 impl Default for IccgParams {
     fn default() -> Self {
@@ -73,6 +89,7 @@ impl Default for IccgParams {
             deflation: false,
             drop: 0.0,
             factor: Factor::Ic0,
+            omega: MDIC_OMEGA,
         }
     }
 }
@@ -108,7 +125,13 @@ impl Choice for IccgParams {
             ),
             Param::value(
                 "factor",
-                "ic0 (full IC(0)) or dic (diagonal IC: only the pivots modified; cheaper to build)",
+                "ic0 (full IC(0)), dic (diagonal IC: only the pivots modified; cheaper to build) or mdic (DIC keeping the row sums, Gustafsson 1978)",
+            ),
+            Param::number(
+                "omega",
+                "",
+                Range::Closed(0.0, 1.0),
+                "relaxation of factor = mdic: 0 is DIC, 1 keeps the row sums exactly",
             ),
             Param::value(
                 "deflation",
@@ -141,8 +164,10 @@ impl Build<dyn LinearSolver> for IccgParams {
 /// f64. Results depend on `ranges`, never on the thread count.
 #[derive(Default, Clone, Debug)]
 pub struct Ic0 {
-    /// IC(0) or DIC.
+    /// IC(0), DIC or MDIC.
     pub factor: Factor,
+    /// MDIC's relaxation ω (unused by the other factors).
+    pub omega: f64,
     n: usize,
     /// Row ranges of the cut (original numbering): range b is
     /// `starts[b]..starts[b + 1]`.
@@ -172,6 +197,9 @@ pub struct Ic0 {
     /// with the dropped ones lumped on ([`mark_kept`]).
     kept: Vec<u8>,
     lumped: Vec<f64>,
+    /// MDIC: by positions, the sum of each row's kept entries after it in
+    /// the elimination order.
+    upper_sum: Vec<f64>,
 }
 
 /// Where a row stands in the cut.
@@ -295,6 +323,7 @@ impl Ic0 {
     pub fn with_factor(factor: Factor) -> Self {
         Self {
             factor,
+            omega: MDIC_OMEGA,
             ..Self::default()
         }
     }
@@ -318,7 +347,12 @@ impl Ic0 {
         if let Some(cut) = cut {
             mark_kept(a, cut, &mut self.kept, &mut self.lumped);
         }
-        let dic = self.factor == Factor::Dic;
+        let dic = self.factor != Factor::Ic0;
+        let omega = if self.factor == Factor::Mdic {
+            self.omega
+        } else {
+            0.0
+        };
         let n = a.n;
         self.n = n;
         let nb = ranges.clamp(1, n.max(1));
@@ -338,14 +372,17 @@ impl Ic0 {
         self.l_col.resize(nnz, 0);
         self.l_val.resize(nnz, 0.0);
         self.inv_diag.resize(n, 0.0);
+        self.upper_sum.resize(if omega > 0.0 { n } else { 0 }, 0.0);
         self.markers.resize(nb + 1, Vec::new());
         let (starts, first, l_ptr) = (&self.starts, &self.first, &self.l_ptr);
         let (ranges, sep_marker) = self.markers.split_at_mut(nb);
-        let (wc, wv, wd) = (
+        let (wc, wv, wd, wu) = (
             DisjointWriter::new(&mut self.l_col),
             DisjointWriter::new(&mut self.l_val),
             DisjointWriter::new(&mut self.inv_diag),
+            DisjointWriter::new(&mut self.upper_sum),
         );
+        let modified = omega > 0.0;
         // The ranges in parallel: a range's rows reach only its own rows.
         let failure = ranges
             .par_iter_mut()
@@ -356,6 +393,12 @@ impl Ic0 {
                 // SAFETY: ranges own disjoint position ranges and entry ranges.
                 let (col, val, inv) =
                     unsafe { (wc.slice(e0..e1), wv.slice(e0..e1), wd.slice(p0..p1)) };
+                // SAFETY: as above (MDIC's sums by positions, like the pivots).
+                let upper = if modified {
+                    unsafe { wu.slice(p0..p1) }
+                } else {
+                    &mut []
+                };
                 let lo = starts[b];
                 marker.clear();
                 marker.resize(starts[b + 1] - lo, 0.0);
@@ -363,6 +406,7 @@ impl Ic0 {
                     a,
                     keep,
                     dic,
+                    omega,
                     order,
                     position,
                     shape,
@@ -374,6 +418,7 @@ impl Ic0 {
                     col,
                     val,
                     inv,
+                    upper,
                     marker,
                 )
             })
@@ -393,6 +438,7 @@ impl Ic0 {
             a,
             keep,
             dic,
+            omega,
             order,
             position,
             shape,
@@ -404,6 +450,7 @@ impl Ic0 {
             &mut self.l_col,
             &mut self.l_val,
             &mut self.inv_diag,
+            &mut self.upper_sum,
             marker,
         )?;
         Ok(())
@@ -612,6 +659,7 @@ fn factorise_rows(
     a: &CsrMatrix,
     keep: Keep,
     dic: bool,
+    omega: f64,
     order: &[u32],
     position: &[u32],
     shape: &[RowShape],
@@ -623,8 +671,10 @@ fn factorise_rows(
     col: &mut [u32],
     val: &mut [f32],
     inv: &mut [f64],
+    upper: &mut [f64],
     marker: &mut [f64],
 ) -> Result<(), SolveError> {
+    let modified = omega > 0.0;
     for p in rows {
         let i = order[p] as usize;
         let (c, v) = a.row(i);
@@ -632,6 +682,8 @@ fn factorise_rows(
         let rs = l_ptr[p] as usize - e0;
         let mut len = 0;
         let aii = keep.diagonal(i, c, v);
+        // MDIC: Σ a_ij (s_j − a_ij) / d_j and Σ a_ij over the lower part.
+        let (mut lumped, mut lower) = (0.0f64, 0.0f64);
         if dic && keep.0.is_some() {
             // DIC with drops: L_ij = a_ij / √d_j for every visited entry,
             // written at slot len, which advances only for kept ones (no
@@ -647,7 +699,13 @@ fn factorise_rows(
                 |k| {
                     let j = c[k];
                     let pj = position[j as usize] as usize;
-                    let l = (v[k] * inv[pj - q0]) as f32;
+                    let lf = v[k] * inv[pj - q0];
+                    let l = lf as f32;
+                    if modified {
+                        let f = keep.flag(e_row + k) as f64;
+                        lumped += f * lf * (upper[pj - q0] - v[k]) * inv[pj - q0];
+                        lower += f * v[k];
+                    }
                     let (dc, dv) = if len < cap {
                         (&mut col[rs + len], &mut val[rs + len])
                     } else {
@@ -678,7 +736,12 @@ fn factorise_rows(
                             *marker.get_unchecked(j - lo)
                         })
                     };
-                    let l = ((v[k] - s) * inv[pj - q0]) as f32;
+                    let lf = (v[k] - s) * inv[pj - q0];
+                    let l = lf as f32;
+                    if modified {
+                        lumped += lf * (upper[pj - q0] - v[k]) * inv[pj - q0];
+                        lower += v[k];
+                    }
                     col[rs + len] = j;
                     val[rs + len] = l;
                     marker[j as usize - lo] = l as f64;
@@ -692,7 +755,21 @@ fn factorise_rows(
             marker[col[t] as usize - lo] = 0.0;
             sq += val[t] as f64 * val[t] as f64;
         }
-        let d = aii - sq;
+        let mut d = aii - sq;
+        if modified {
+            // The row's kept off-diagonal sum, less its lower part.
+            let mut off = 0.0;
+            for (k, (&j, &x)) in c.iter().zip(v).enumerate() {
+                if j as usize != i && keep.at(e_row + k) {
+                    off += x;
+                }
+            }
+            upper[p - q0] = off - lower;
+            let m = d - omega * lumped;
+            if m >= 0.25 * d {
+                d = m;
+            }
+        }
         if !(d > 0.0) {
             return Err(SolveError::NotPositiveDefinite {
                 solver: "iccg",
@@ -754,7 +831,10 @@ impl Iccg {
     pub fn new(params: IccgParams) -> Self {
         Self {
             params,
-            ic: Ic0::with_factor(params.factor),
+            ic: Ic0 {
+                omega: params.omega,
+                ..Ic0::with_factor(params.factor)
+            },
             row_max: Vec::new(),
             cut: Vec::new(),
             work: PcgWork::default(),

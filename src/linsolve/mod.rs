@@ -19,7 +19,7 @@ mod team;
 pub use cg::{Cg, CgParams};
 pub use cholesky::{Cholesky, CholeskyParams};
 pub use csr::{gather_dot, row_pointers, CsrMatrix};
-pub use iccg::{Factor, Ic0, Iccg, IccgParams};
+pub use iccg::{Factor, Ic0, Iccg, IccgParams, MDIC_OMEGA};
 
 use crate::choice::{Param, Range};
 use serde::{Deserialize, Serialize};

@@ -50,6 +50,7 @@ fn all_solvers() -> Vec<Box<dyn LinearSolver>> {
         deflation: false,
         drop: 0.0,
         factor: Factor::Ic0,
+        omega: MDIC_OMEGA,
     };
     vec![
         Box::new(Cg::new(p)),
@@ -133,6 +134,7 @@ fn warm_start_from_solution_needs_no_iterations() {
         rel_tol: 1e-10,
         max_iter: 500,
         factor: Factor::Ic0,
+        omega: MDIC_OMEGA,
     });
     let cold = s.solve(&a, &b, &mut x).unwrap();
     let warm = s.solve(&a, &b, &mut x).unwrap();
@@ -212,6 +214,7 @@ fn ic0_is_exact_on_a_tridiagonal_matrix() {
         rel_tol: 1e-6,
         max_iter: 1,
         factor: Factor::Ic0,
+        omega: MDIC_OMEGA,
     })
     .solve(&a, &b, &mut x)
     .unwrap();
@@ -289,6 +292,7 @@ fn block_ic0_stays_close_to_ic0() {
         deflation: false,
         drop: 0.0,
         factor: Factor::Ic0,
+        omega: MDIC_OMEGA,
     };
     let (i1, x1) = run(&mut Iccg::new(p(1)));
     let (i4, x4) = run(&mut Iccg::new(p(4)));
@@ -325,6 +329,7 @@ fn iccg_is_bit_identical_across_thread_counts() {
                 deflation,
                 drop: 0.0,
                 factor: Factor::Ic0,
+                omega: MDIC_OMEGA,
             })
             .solve(&a, &b, &mut x)
             .unwrap();
@@ -492,6 +497,7 @@ fn cut_ic0_needs_about_the_iterations_of_one_range() {
             deflation: false,
             drop: 0.0,
             factor: Factor::Ic0,
+            omega: MDIC_OMEGA,
         })
         .solve(&a, &b, &mut x)
         .unwrap()
@@ -525,6 +531,7 @@ fn deflation_cuts_iterations_and_keeps_the_solution() {
             deflation,
             drop: 0.0,
             factor: Factor::Ic0,
+            omega: MDIC_OMEGA,
         });
         let mut x = vec![0.0; a.n];
         let st = s.solve(&a, &b, &mut x).unwrap();
@@ -613,6 +620,7 @@ fn dropped_entries_are_lumped_and_the_solve_is_unchanged() {
             deflation,
             drop,
             factor: Factor::Ic0,
+            omega: MDIC_OMEGA,
         })
         .solve(&a, &b, &mut x)
         .unwrap();
@@ -781,4 +789,57 @@ fn deflated_start_solves_the_coarse_problem_with_either_factor() {
             "envelope {envelope}: moved {moved:e} of {scale:e}"
         );
     }
+}
+
+/// Guards `factor = "mdic"` (Gustafsson's row-sum condition on DIC): at
+/// ω = 1, M e = A e, so applying M⁻¹ to A's row sums gives back the ones
+/// vector (to the f32 storage of L), with one range and with a separator;
+/// DIC misses it, so the check can fail. At the default ω, MDIC-PCG
+/// reaches the tolerance to IC(0)-PCG's solution.
+#[test]
+fn mdic_keeps_row_sums_and_solves_to_the_same_solution() {
+    let a = mps_like(40, 30, 1e-3);
+    let ones = vec![1.0; a.n];
+    let mut row_sums = vec![0.0; a.n];
+    a.mul_vec(&ones, &mut row_sums);
+    let back = |factor: Factor, omega: f64, ranges: usize| {
+        let mut ic = Ic0::with_factor(factor);
+        ic.omega = omega;
+        ic.factorise(&a, ranges).unwrap();
+        let mut z = vec![0.0; a.n];
+        ic.apply(&row_sums, &mut z);
+        max_abs_diff(&z, &ones)
+    };
+    for ranges in [1, 2] {
+        let err = back(Factor::Mdic, 1.0, ranges);
+        assert!(
+            err <= 1e-4,
+            "mdic, ranges {ranges}: M⁻¹ A e off e by {err:e}"
+        );
+        let dic = back(Factor::Dic, 1.0, ranges);
+        assert!(
+            dic > 1e-2,
+            "dic, ranges {ranges}: {dic:e} (the check cannot fail)"
+        );
+    }
+    let r: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.23).sin()).collect();
+    let solve = |factor: Factor| {
+        let mut x = vec![0.0; a.n];
+        let st = Iccg::new(IccgParams {
+            rel_tol: 1e-10,
+            ranges: 2,
+            factor,
+            ..IccgParams::default()
+        })
+        .solve(&a, &r, &mut x)
+        .unwrap();
+        assert!(st.rel_residual <= 1e-10, "{factor:?}: {}", st.rel_residual);
+        (x, st.iterations)
+    };
+    let ((x_ic, it_ic), (x_m, it_m), (_, it_dic)) =
+        (solve(Factor::Ic0), solve(Factor::Mdic), solve(Factor::Dic));
+    eprintln!("iterations: ic0 {it_ic}, dic {it_dic}, mdic {it_m}");
+    let scale = max_abs(&x_ic);
+    let err = max_abs_diff(&x_ic, &x_m);
+    assert!(err <= 1e-7 * scale, "{err:e} of {scale:e}");
 }
