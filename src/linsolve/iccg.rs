@@ -72,7 +72,13 @@ pub enum Factor {
     /// j's entries after j in the elimination order (Gustafsson 1978, BIT
     /// 18:142, for the modified IC; relaxed as in Axelsson & Lindskog
     /// 1986, Numer. Math. 48:479). A row whose pivot would fall below a
-    /// quarter of DIC's keeps DIC's. As cheap to build as DIC.
+    /// quarter of DIC's keeps DIC's. As cheap to build as DIC. Measured
+    /// against the shipped factors (interleaved whole runs, 2 threads): on
+    /// `fast` (hydraulic jump h0 = 32 m, first 3 s, C = 0.4) 20.2 iterations
+    /// against IC(0)'s 16.1, setup 36 % cheaper, the solve stage 5 %
+    /// dearer; on `mps_basic` (Lobovsky, l0 = 5 mm, 0.3 s, with drop and
+    /// deflation) 30.3 iterations against DIC's 13.4, whole runs 1.3× DIC's.
+    /// So no variant ships it.
     Mdic,
 }
 
