@@ -793,34 +793,39 @@ fn deflated_start_solves_the_coarse_problem_with_either_factor() {
 
 /// Guards `factor = "mdic"` (Gustafsson's row-sum condition on DIC): at
 /// ω = 1, M e = A e, so applying M⁻¹ to A's row sums gives back the ones
-/// vector (to the f32 storage of L), with one range and with a separator;
-/// DIC misses it, so the check can fail. At the default ω, MDIC-PCG
-/// reaches the tolerance to IC(0)-PCG's solution.
+/// vector (to the f32 storage of L), with one range and with a separator,
+/// on the full pattern and with a drop cut (whose lumping keeps the row
+/// sums too); DIC misses it, so the check can fail. At the default ω,
+/// MDIC-PCG reaches the tolerance to IC(0)-PCG's solution.
 #[test]
 fn mdic_keeps_row_sums_and_solves_to_the_same_solution() {
     let a = mps_like(40, 30, 1e-3);
     let ones = vec![1.0; a.n];
     let mut row_sums = vec![0.0; a.n];
     a.mul_vec(&ones, &mut row_sums);
-    let back = |factor: Factor, omega: f64, ranges: usize| {
+    let cut: Vec<f64> = (0..a.n).map(|i| 0.25 * a.max_off_diagonal(i)).collect();
+    let back = |factor: Factor, omega: f64, ranges: usize, cut: Option<&[f64]>| {
         let mut ic = Ic0::with_factor(factor);
         ic.omega = omega;
-        ic.factorise(&a, ranges).unwrap();
+        ic.factorise_dropped(&a, ranges, cut).unwrap();
         let mut z = vec![0.0; a.n];
         ic.apply(&row_sums, &mut z);
         max_abs_diff(&z, &ones)
     };
     for ranges in [1, 2] {
-        let err = back(Factor::Mdic, 1.0, ranges);
-        assert!(
-            err <= 1e-4,
-            "mdic, ranges {ranges}: M⁻¹ A e off e by {err:e}"
-        );
-        let dic = back(Factor::Dic, 1.0, ranges);
-        assert!(
-            dic > 1e-2,
-            "dic, ranges {ranges}: {dic:e} (the check cannot fail)"
-        );
+        for drop in [None, Some(&cut[..])] {
+            let dropped = drop.is_some();
+            let err = back(Factor::Mdic, 1.0, ranges, drop);
+            assert!(
+                err <= 1e-4,
+                "mdic, ranges {ranges}, dropped {dropped}: M⁻¹ A e off e by {err:e}"
+            );
+            let dic = back(Factor::Dic, 1.0, ranges, drop);
+            assert!(
+                dic > 1e-2,
+                "dic, ranges {ranges}, dropped {dropped}: {dic:e} (the check cannot fail)"
+            );
+        }
     }
     let r: Vec<f64> = (0..a.n).map(|i| (i as f64 * 0.23).sin()).collect();
     let solve = |factor: Factor| {
