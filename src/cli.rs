@@ -241,6 +241,12 @@ pub fn run_command(c: RunCommand) -> Result<ExitCode, CliError> {
         }
         Some(d) => {
             eprintln!("diverged: {}", d.message);
+            if rec.fastest.speed > 0.0 {
+                eprintln!(
+                    "the run's fastest fluid particle before that: {:.2} m/s at t = {:.4} s (step {})",
+                    rec.fastest.speed, rec.fastest.time, rec.fastest.step
+                );
+            }
             eprintln!(
                 "output so far, the run record and a diagnostic snapshot are in {}",
                 out.display()

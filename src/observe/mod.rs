@@ -13,7 +13,7 @@ mod vtu;
 pub use checkpoint::CheckpointObserver;
 pub use probes::ProbeObserver;
 pub use progress::{Progress, SweepPlace};
-pub use step_log::{Percentiles, SolverSummary, StepLog};
+pub use step_log::{Fastest, Percentiles, SolverSummary, StepLog};
 pub use vtu::VtuObserver;
 
 use crate::sim::{Diverged, Simulation, StepReport};

@@ -33,6 +33,20 @@ impl Percentiles {
     }
 }
 
+/// The fastest fluid particle of a run, as the end-of-step checks saw it:
+/// its speed and the time and step at whose end it moved so. A burst (a
+/// pressure spike that throws particles) shows here at the step it
+/// happened, though the run may end later, when a thrown particle leaves
+/// the domain.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct Fastest {
+    /// m/s.
+    pub speed: f64,
+    /// s, at the end of the step.
+    pub time: f64,
+    pub step: u64,
+}
+
 /// Statistics of one linear system over the run.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct SolverSummary {
@@ -75,6 +89,7 @@ pub struct StepLog {
     pub v_solve: f64,
     pub v_stability_max: f64,
     pub v_substeps_max: u32,
+    pub fastest: Fastest,
 }
 
 impl Observer for StepLog {
@@ -84,8 +99,9 @@ impl Observer for StepLog {
     fn observe(&mut self, _: &Simulation) -> Result<(), ObserveError> {
         Ok(())
     }
-    fn after_step(&mut self, _: &Simulation, r: &StepReport) -> Result<(), ObserveError> {
+    fn after_step(&mut self, sim: &Simulation, r: &StepReport) -> Result<(), ObserveError> {
         self.push(r);
+        self.see_fastest(r, sim.constants.l0, sim.time, sim.step);
         Ok(())
     }
 }
@@ -114,6 +130,17 @@ impl StepLog {
                 self.v_unknowns.push(st.n as f64);
                 self.v_setup += st.setup_seconds;
                 self.v_solve += st.solve_seconds;
+            }
+        }
+    }
+
+    /// Keep the step's fastest fluid speed, u_max = C l0 / Δt, if it is the
+    /// run's fastest so far (`time`, `step`: at the end of the step).
+    pub fn see_fastest(&mut self, r: &StepReport, l0: f64, time: f64, step: u64) {
+        if r.dt > 0.0 {
+            let speed = r.courant * l0 / r.dt;
+            if speed > self.fastest.speed {
+                self.fastest = Fastest { speed, time, step };
             }
         }
     }
@@ -151,5 +178,34 @@ impl StepLog {
             unknowns: Percentiles::of(&self.v_unknowns),
             ..Default::default()
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fastest speed is read back from each step's Courant number and
+    /// Δt (u = C l0 / Δt), and the run keeps the largest with its time and
+    /// step, not the last one.
+    #[test]
+    fn the_fastest_step_is_kept_with_its_time() {
+        let mut log = StepLog::default();
+        let l0 = 0.1;
+        // (dt, courant) → speeds 2, 8, 4 m/s; a zero step is ignored.
+        for (k, (dt, courant)) in [(0.01, 0.2), (0.005, 0.4), (0.01, 0.4), (0.0, 1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let r = StepReport {
+                dt,
+                courant,
+                ..StepReport::default()
+            };
+            log.see_fastest(&r, l0, 0.1 * (k + 1) as f64, k as u64 + 1);
+        }
+        assert_eq!(log.fastest.step, 2);
+        assert!((log.fastest.speed - 8.0).abs() < 1e-12, "{:?}", log.fastest);
+        assert!((log.fastest.time - 0.2).abs() < 1e-12);
     }
 }

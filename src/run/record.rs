@@ -112,6 +112,10 @@ pub struct RunRecord {
     pub seconds_per_simulated_second: f64,
     pub dt: Percentiles,
     pub courant: Percentiles,
+    /// The run's fastest fluid particle and when (zero in records written
+    /// before the field).
+    #[serde(default)]
+    pub fastest: crate::observe::Fastest,
     /// Wall time per stage, summed over the run.
     pub stages: Timers,
     pub counters: Counters,
@@ -178,6 +182,7 @@ impl RunRecord {
             seconds_per_simulated_second: 0.0,
             dt: Percentiles::default(),
             courant: Percentiles::default(),
+            fastest: Default::default(),
             stages: Default::default(),
             counters: Default::default(),
             pressure_solver: Default::default(),
@@ -225,6 +230,7 @@ impl RunRecord {
         };
         self.dt = Percentiles::of(&log.dt);
         self.courant = Percentiles::of(&log.courant);
+        self.fastest = log.fastest;
         self.stages = sim.timers.clone();
         self.counters = sim.counters;
         self.pressure_solver = log.pressure_summary(sim.variant.pressure.solver.name());

@@ -136,25 +136,38 @@ pub(super) struct Group {
 }
 
 impl Group {
-    /// "3 of 5 diverged (first at t = 4.20 s, courant)" or "completed".
+    /// "3 of 5 diverged (first at t = 4.20 s, courant)" or "completed";
+    /// with the first diverged member's fastest particle where its record
+    /// has one ("…, escaped; fastest 31.0 m/s at t = 4.97 s"), since a
+    /// burst may come long before the check that ends the run.
     pub fn status(&self, runs: &[RunData]) -> String {
-        let d: Vec<&crate::run::record::DivergedRecord> = self
+        let d: Vec<&crate::run::record::RunRecord> = self
             .runs
             .iter()
-            .filter_map(|&k| runs[k].record.diverged.as_ref())
+            .map(|&k| &runs[k].record)
+            .filter(|r| r.diverged.is_some())
             .collect();
-        match d.iter().min_by(|a, b| a.time.total_cmp(&b.time)) {
-            None => "completed".into(),
-            Some(first) if self.runs.len() == 1 => {
-                format!("diverged at t = {:.2} s ({})", first.time, first.kind)
-            }
-            Some(first) => format!(
-                "{} of {} diverged (first at t = {:.2} s, {})",
+        let when = |r: &crate::run::record::RunRecord| r.diverged.as_ref().map_or(0.0, |d| d.time);
+        let Some(first) = d.iter().min_by(|a, b| when(a).total_cmp(&when(b))) else {
+            return "completed".into();
+        };
+        let kind = first.diverged.as_ref().map_or("", |d| d.kind.as_str());
+        let cause = match first.fastest.speed > 0.0 {
+            true => format!(
+                "{kind}; fastest {:.1} m/s at t = {:.2} s",
+                first.fastest.speed, first.fastest.time
+            ),
+            false => kind.to_string(),
+        };
+        if self.runs.len() == 1 {
+            format!("diverged at t = {:.2} s ({cause})", when(first))
+        } else {
+            format!(
+                "{} of {} diverged (first at t = {:.2} s, {cause})",
                 d.len(),
                 self.runs.len(),
-                first.time,
-                first.kind
-            ),
+                when(first)
+            )
         }
     }
 }
