@@ -112,8 +112,9 @@ pub struct RunRecord {
     pub seconds_per_simulated_second: f64,
     pub dt: Percentiles,
     pub courant: Percentiles,
-    /// The run's fastest fluid particle and when (zero in records written
-    /// before the field).
+    /// The run's fastest fluid particle and when, over the steps this
+    /// process ran (a resumed run: since the resume); zero in records
+    /// written before the field.
     #[serde(default)]
     pub fastest: crate::observe::Fastest,
     /// Wall time per stage, summed over the run.
