@@ -722,6 +722,27 @@ fn factorise_rows(
                     len += keep.flag(e_row + k);
                 },
             );
+        } else if !dic && keep.0.is_none() && shape[i] == RowShape::Clear {
+            // The common row of the full IC(0): its lower part is every
+            // column before i. The loop is written out here rather than run
+            // through `for_lower`'s closure, whose call per entry reloaded
+            // every captured slice (perf annotate: a fifth of the pass).
+            let below = c.partition_point(|&j| (j as usize) < i);
+            for (&j, &a_ij) in c[..below].iter().zip(&v[..below]) {
+                let pj = position[j as usize] as usize;
+                let (ja, jb) = (l_ptr[pj] as usize - e0, l_ptr[pj + 1] as usize - e0);
+                // SAFETY: as in the general branch below.
+                let s = unsafe {
+                    gather_dot(col.get_unchecked(ja..jb), val.get_unchecked(ja..jb), |j| {
+                        *marker.get_unchecked(j - lo)
+                    })
+                };
+                let l = ((a_ij - s) * inv[pj - q0]) as f32;
+                col[rs + len] = j;
+                val[rs + len] = l;
+                marker[j as usize - lo] = l as f64;
+                len += 1;
+            }
         } else {
             for_lower(
                 c,
