@@ -241,10 +241,10 @@ pub fn run_command(c: RunCommand) -> Result<ExitCode, CliError> {
         }
         Some(d) => {
             eprintln!("diverged: {}", d.message);
-            if rec.fastest.speed > 0.0 {
+            if let Some(f) = rec.fastest.seen() {
                 eprintln!(
                     "the run's fastest fluid particle before that: {:.2} m/s at t = {:.4} s (step {})",
-                    rec.fastest.speed, rec.fastest.time, rec.fastest.step
+                    f.speed, f.time, f.step
                 );
             }
             eprintln!(

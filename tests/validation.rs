@@ -379,16 +379,21 @@ fn jet_from_a_32_m_column_stays_stable_with_each_solver_and_detector() {
         v.pressure.solver = toml::from_str(solver).unwrap();
         runs.push((format!("fast, pressure solver {solver}"), v));
     }
-    let mut v = variant("fast", &[]);
-    v.free_surface = toml::from_str("kind = \"asymmetry\"").unwrap();
-    runs.push(("fast, free surface asymmetry".to_string(), v));
+    // `fast` with the free-surface detector `kind`.
+    let with_detector = |kind: &str| {
+        let mut v = variant("fast", &[]);
+        v.free_surface = toml::from_str(&format!("kind = \"{kind}\"")).unwrap();
+        v
+    };
+    runs.push((
+        "fast, free surface asymmetry".to_string(),
+        with_detector("asymmetry"),
+    ));
     for (what, v) in &runs {
         let r = cases::stability_run(&s, v).unwrap();
         assert_stable(&format!("jet {what}"), &r, 20);
     }
-    let mut v = variant("fast", &[]);
-    v.free_surface = toml::from_str("kind = \"neighbour_count\"").unwrap();
-    let r = cases::stability_run(&s, &v).unwrap();
+    let r = cases::stability_run(&s, &with_detector("neighbour_count")).unwrap();
     let what = "jet fast, free surface neighbour_count";
     assert_completed_without_loss(what, &r);
     println!(

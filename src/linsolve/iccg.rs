@@ -378,7 +378,8 @@ impl Ic0 {
         self.l_col.resize(nnz, 0);
         self.l_val.resize(nnz, 0.0);
         self.inv_diag.resize(n, 0.0);
-        self.upper_sum.resize(if omega > 0.0 { n } else { 0 }, 0.0);
+        let modified = omega > 0.0;
+        self.upper_sum.resize(if modified { n } else { 0 }, 0.0);
         self.markers.resize(nb + 1, Vec::new());
         let (starts, first, l_ptr) = (&self.starts, &self.first, &self.l_ptr);
         let (ranges, sep_marker) = self.markers.split_at_mut(nb);
@@ -388,7 +389,6 @@ impl Ic0 {
             DisjointWriter::new(&mut self.inv_diag),
             DisjointWriter::new(&mut self.upper_sum),
         );
-        let modified = omega > 0.0;
         // The ranges in parallel: a range's rows reach only its own rows.
         let failure = ranges
             .par_iter_mut()

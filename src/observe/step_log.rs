@@ -47,6 +47,14 @@ pub struct Fastest {
     pub step: u64,
 }
 
+impl Fastest {
+    /// The fastest particle, if the run saw one move (records written
+    /// before the field read as zero).
+    pub fn seen(&self) -> Option<&Self> {
+        (self.speed > 0.0).then_some(self)
+    }
+}
+
 /// Statistics of one linear system over the run.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct SolverSummary {

@@ -37,6 +37,9 @@ pub const RUNNING_MEAN: Real = 0.2;
 /// time and pressure.
 const COLUMN_HEIGHT: Real = 0.3;
 
+/// The scene this case builds (`scenes/lobovsky.toml`).
+const SCENE: &str = "lobovsky";
+
 /// One sensor against the experiment.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct SensorError {
@@ -158,7 +161,7 @@ pub fn wall_pressure(
         all.push(format!("end_time={t}"));
     }
     all.extend(sets.iter().cloned());
-    let scene = build("lobovsky", &all)?;
+    let scene = build(SCENE, &all)?;
     let h = COLUMN_HEIGHT;
     let rho = scene.config.fluid.density;
     let probes: Vec<ProbeConfig> = scene
@@ -171,7 +174,7 @@ pub fn wall_pressure(
     let height = |k: usize| match probes.get(k) {
         Some(ProbeConfig::Pressure(p)) => Ok(p.at[1] / h),
         _ => Err(super::case::scene_error(
-            "lobovsky",
+            SCENE,
             "needs two pressure probes, sensors 1 and 3, in that order",
         )),
     };

@@ -141,32 +141,33 @@ impl Group {
     /// has one ("…, escaped; fastest 31.0 m/s at t = 4.97 s"), since a
     /// burst may come long before the check that ends the run.
     pub fn status(&self, runs: &[RunData]) -> String {
-        let d: Vec<&crate::run::record::RunRecord> = self
+        // Each diverged member's divergence, beside its record's fastest particle.
+        let d: Vec<_> = self
             .runs
             .iter()
-            .map(|&k| &runs[k].record)
-            .filter(|r| r.diverged.is_some())
+            .filter_map(|&k| {
+                let r = &runs[k].record;
+                r.diverged.as_ref().map(|d| (d, r.fastest))
+            })
             .collect();
-        let when = |r: &crate::run::record::RunRecord| r.diverged.as_ref().map_or(0.0, |d| d.time);
-        let Some(first) = d.iter().min_by(|a, b| when(a).total_cmp(&when(b))) else {
+        let Some((first, fastest)) = d.iter().min_by(|a, b| a.0.time.total_cmp(&b.0.time)) else {
             return "completed".into();
         };
-        let kind = first.diverged.as_ref().map_or("", |d| d.kind.as_str());
-        let cause = match first.fastest.speed > 0.0 {
-            true => format!(
-                "{kind}; fastest {:.1} m/s at t = {:.2} s",
-                first.fastest.speed, first.fastest.time
+        let cause = match fastest.seen() {
+            Some(f) => format!(
+                "{}; fastest {:.1} m/s at t = {:.2} s",
+                first.kind, f.speed, f.time
             ),
-            false => kind.to_string(),
+            None => first.kind.clone(),
         };
         if self.runs.len() == 1 {
-            format!("diverged at t = {:.2} s ({cause})", when(first))
+            format!("diverged at t = {:.2} s ({cause})", first.time)
         } else {
             format!(
                 "{} of {} diverged (first at t = {:.2} s, {cause})",
                 d.len(),
                 self.runs.len(),
-                when(first)
+                first.time
             )
         }
     }
