@@ -47,6 +47,9 @@ impl Effect for Gravity {
     fn stage(&self) -> Stage {
         Stage::BodyForce
     }
+    fn reads_candidates(&self) -> bool {
+        false
+    }
     fn apply(&mut self, ctx: &mut EffectContext) -> EffectOutcome {
         for (f, k) in ctx.force.iter_mut().zip(&ctx.particles.kind) {
             if *k == Kind::Fluid {

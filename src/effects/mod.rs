@@ -72,6 +72,12 @@ pub trait Effect: Send {
     fn name(&self) -> &'static str;
     fn stage(&self) -> Stage;
     fn apply(&mut self, ctx: &mut EffectContext) -> EffectOutcome;
+    /// Whether `apply` reads `ctx.candidates`. A body-force effect that does
+    /// not lets the step skip the candidate check at its start (the check
+    /// after the predictor then covers both moves).
+    fn reads_candidates(&self) -> bool {
+        true
+    }
 }
 
 /// What building an effect may read: the scene's regions and particles.

@@ -280,11 +280,34 @@ impl Simulation {
         self.remove.resize(n, false);
     }
 
+    /// Whether this step starts with a re-sort of the particles by cell.
+    fn sort_due(&self) -> bool {
+        let sort_every = self.variant.neighbours.sort_every as u64;
+        sort_every > 0 && self.step % sort_every == 0
+    }
+
+    /// Whether anything before the predictor's move reads the candidate
+    /// list: the pair refresh of a source that needs the start of the step
+    /// or of a viscosity scheme, or a body-force effect that reads it. When
+    /// nothing does, the step skips the check at its start (a pass over
+    /// every displacement, and the block test when that pass cannot
+    /// decide): the checks before the list's next use see the same
+    /// displacements from the same build. The pairs are the same either
+    /// way, since a valid list holds every pair within the cut-off in index
+    /// order.
+    fn candidates_read_before_predictor(&self) -> bool {
+        self.pressure.cfg.source.view().needs_start_of_step()
+            || self.viscosity.as_ref().is_some_and(|v| v.needs_pairs())
+            || self
+                .effects
+                .iter()
+                .any(|e| e.stage() == Stage::BodyForce && e.reads_candidates())
+    }
+
     /// Make the candidate list valid for the current positions (sorting the
     /// particles by cell first when the schedule says so).
     fn ensure_candidates(&mut self, allow_sort: bool) -> bool {
-        let sort_every = self.variant.neighbours.sort_every as u64;
-        let sort_now = allow_sort && sort_every > 0 && self.step % sort_every == 0;
+        let sort_now = allow_sort && self.sort_due();
         let t = Instant::now();
         let mut rebuilt = false;
         if sort_now {
@@ -420,7 +443,9 @@ impl Simulation {
             dt,
             ..Default::default()
         };
-        report.rebuilt |= self.ensure_candidates(true);
+        if self.sort_due() || self.candidates_read_before_predictor() {
+            report.rebuilt |= self.ensure_candidates(true);
+        }
         self.resize_scratch();
 
         // Steps 1-5, redone from the saved start at half the Δt while the
