@@ -317,16 +317,30 @@ const MOTION_RINGS: usize = 4;
 /// |Δr_i − Δr_j| exceeds max(skin, D − re), and that difference is at most
 /// the largest distance between the two blocks' displacement boxes. Blocks
 /// further apart than re + 2 max|Δr| need no test.
+///
+/// The binning depends on the build positions alone, so it is made once
+/// per build (at the first test after it) and kept: each later test only
+/// takes the displacement boxes, block by block in parallel.
 #[derive(Debug, Default, Clone)]
 struct MotionBlocks {
     nx: usize,
     ny: usize,
-    /// Per block: [x_min, y_min, x_max, y_max] of the build positions and
-    /// of the displacements (empty boxes have min > max).
+    /// Whether the binning below is of the current build positions.
+    binned: bool,
+    /// A build position lay outside the box (the ring bound would not hold).
+    outside: bool,
+    /// Per block: its slot in `used`, or `EMPTY_SLOT`.
+    slot: Vec<u32>,
+    /// Blocks holding particles, and per slot the box [x_min, y_min, x_max,
+    /// y_max] of the build positions and of the displacements.
+    used: Vec<u32>,
     pos_box: Vec<[Real; 4]>,
     disp_box: Vec<[Real; 4]>,
-    /// Blocks holding particles (reset before the next test).
-    used: Vec<u32>,
+    /// The particles of slot k are `members[start[k]..start[k + 1]]`.
+    start: Vec<u32>,
+    members: Vec<u32>,
+    /// Scratch of the binning: each particle's slot.
+    particle_slot: Vec<u32>,
 }
 
 const EMPTY_BOX: [Real; 4] = [
@@ -336,11 +350,84 @@ const EMPTY_BOX: [Real; 4] = [
     Real::NEG_INFINITY,
 ];
 
+const EMPTY_SLOT: u32 = u32::MAX;
+
+#[inline(always)]
+fn grow(b: &mut [Real; 4], p: Vector) {
+    b[0] = b[0].min(p[0]);
+    b[1] = b[1].min(p[1]);
+    b[2] = b[2].max(p[0]);
+    b[3] = b[3].max(p[1]);
+}
+
 impl MotionBlocks {
+    /// Bin `build_pos` into blocks of side `cell`: slots in order of first
+    /// appearance, their position boxes and members.
+    fn bin(&mut self, space: &Space, cell: Real, build_pos: &[Vector]) {
+        let nx = (((space.max[0] - space.min[0]) / cell).ceil() as usize).max(1);
+        let ny = (((space.max[1] - space.min[1]) / cell).ceil() as usize).max(1);
+        for &b in &self.used {
+            self.slot[b as usize] = EMPTY_SLOT;
+        }
+        if (nx, ny) != (self.nx, self.ny) || self.slot.len() != nx * ny {
+            (self.nx, self.ny) = (nx, ny);
+            self.slot.clear();
+            self.slot.resize(nx * ny, EMPTY_SLOT);
+        }
+        self.used.clear();
+        self.pos_box.clear();
+        self.start.clear();
+        self.particle_slot.clear();
+        self.outside = false;
+        for p in build_pos {
+            let cx = ((p[0] - space.min[0]) / cell).floor();
+            let cy = ((p[1] - space.min[1]) / cell).floor();
+            if !(cx >= 0.0 && cy >= 0.0 && cx < nx as Real && cy < ny as Real) {
+                self.outside = true;
+                break;
+            }
+            let b = cy as usize * nx + cx as usize;
+            if self.slot[b] == EMPTY_SLOT {
+                self.slot[b] = self.used.len() as u32;
+                self.used.push(b as u32);
+                self.pos_box.push(EMPTY_BOX);
+                self.start.push(0);
+            }
+            let k = self.slot[b] as usize;
+            grow(&mut self.pos_box[k], *p);
+            self.start[k] += 1;
+            self.particle_slot.push(k as u32);
+        }
+        self.binned = true;
+        if self.outside {
+            return;
+        }
+        // Counts to starts, then the members by a counting sort.
+        let mut sum = 0u32;
+        for c in self.start.iter_mut() {
+            let n = *c;
+            *c = sum;
+            sum += n;
+        }
+        self.start.push(sum);
+        self.members.resize(sum as usize, 0);
+        for (i, &k) in self.particle_slot.iter().enumerate() {
+            let at = &mut self.start[k as usize];
+            self.members[*at as usize] = i as u32;
+            *at += 1;
+        }
+        // After the pass start[k] is the old start[k + 1]: shift back.
+        for k in (1..self.start.len()).rev() {
+            self.start[k] = self.start[k - 1];
+        }
+        self.start[0] = 0;
+        self.disp_box.resize(self.used.len(), EMPTY_BOX);
+    }
+
     /// Whether every pair closer than `re` at `pos` is among the candidates
     /// built at `build_pos` (cut-off re + skin), given the largest
-    /// displacement `max_disp`. False also when a particle lies outside the
-    /// box or the particles moved too far for the test.
+    /// displacement `max_disp`. False also when a particle lay outside the
+    /// box at the build or the particles moved too far for the test.
     #[allow(clippy::too_many_arguments)]
     fn pairs_kept(
         &mut self,
@@ -358,72 +445,59 @@ impl MotionBlocks {
         if rings > MOTION_RINGS {
             return false;
         }
-        let nx = (((space.max[0] - space.min[0]) / cell).ceil() as usize).max(1);
-        let ny = (((space.max[1] - space.min[1]) / cell).ceil() as usize).max(1);
-        for &b in &self.used {
-            self.pos_box[b as usize] = EMPTY_BOX;
-            self.disp_box[b as usize] = EMPTY_BOX;
+        if !self.binned {
+            self.bin(space, cell, build_pos);
         }
-        self.used.clear();
-        if (nx, ny) != (self.nx, self.ny) {
-            (self.nx, self.ny) = (nx, ny);
-            self.pos_box.clear();
-            self.pos_box.resize(nx * ny, EMPTY_BOX);
-            self.disp_box.clear();
-            self.disp_box.resize(nx * ny, EMPTY_BOX);
+        if self.outside {
+            return false;
         }
-        let grow = |b: &mut [Real; 4], p: Vector| {
-            b[0] = b[0].min(p[0]);
-            b[1] = b[1].min(p[1]);
-            b[2] = b[2].max(p[0]);
-            b[3] = b[3].max(p[1]);
-        };
-        for (p, q) in build_pos.iter().zip(pos) {
-            let cx = ((p[0] - space.min[0]) / cell).floor();
-            let cy = ((p[1] - space.min[1]) / cell).floor();
-            // Outside the box (or NaN): the ring bound would not hold.
-            if !(cx >= 0.0 && cy >= 0.0 && cx < nx as Real && cy < ny as Real) {
-                return false;
-            }
-            let b = cy as usize * nx + cx as usize;
-            if self.pos_box[b][0] > self.pos_box[b][2] {
-                self.used.push(b as u32);
-            }
-            grow(&mut self.pos_box[b], *p);
-            grow(&mut self.disp_box[b], space.delta(*p, *q));
-        }
-        let (pos_box, disp_box) = (&self.pos_box, &self.disp_box);
-        self.used.par_iter().with_min_len(64).all(|&a| {
-            let a = a as usize;
-            let (ax, ay) = (a % nx, a / nx);
-            let (pa, da) = (pos_box[a], disp_box[a]);
-            for by in ay.saturating_sub(rings)..=(ay + rings).min(ny - 1) {
-                for bx in ax.saturating_sub(rings)..=(ax + rings).min(nx - 1) {
-                    let b = by * nx + bx;
-                    // Each unordered pair once (and the block with itself).
-                    if b < a {
-                        continue;
-                    }
-                    let (pb, db) = (pos_box[b], disp_box[b]);
-                    if pb[0] > pb[2] {
-                        continue;
-                    }
-                    let gx = (pb[0] - pa[2]).max(pa[0] - pb[2]).max(0.0);
-                    let gy = (pb[1] - pa[3]).max(pa[1] - pb[3]).max(0.0);
-                    let gap = (gx * gx + gy * gy).sqrt();
-                    if gap > reach {
-                        continue;
-                    }
-                    let ex = (da[2] - db[0]).max(db[2] - da[0]);
-                    let ey = (da[3] - db[1]).max(db[3] - da[1]);
-                    let allowed = skin.max(gap - re);
-                    if ex * ex + ey * ey >= allowed * allowed {
-                        return false;
+        let (start, members) = (&self.start, &self.members);
+        self.disp_box
+            .par_iter_mut()
+            .with_min_len(64)
+            .enumerate()
+            .for_each(|(k, d)| {
+                *d = EMPTY_BOX;
+                for &i in &members[start[k] as usize..start[k + 1] as usize] {
+                    let i = i as usize;
+                    grow(d, space.delta(build_pos[i], pos[i]));
+                }
+            });
+        let (nx, ny) = (self.nx, self.ny);
+        let (slot, pos_box, disp_box) = (&self.slot, &self.pos_box, &self.disp_box);
+        self.used
+            .par_iter()
+            .with_min_len(64)
+            .enumerate()
+            .all(|(ka, &a)| {
+                let a = a as usize;
+                let (ax, ay) = (a % nx, a / nx);
+                let (pa, da) = (pos_box[ka], disp_box[ka]);
+                for by in ay.saturating_sub(rings)..=(ay + rings).min(ny - 1) {
+                    for bx in ax.saturating_sub(rings)..=(ax + rings).min(nx - 1) {
+                        let b = by * nx + bx;
+                        // Each unordered pair once (and the block with itself).
+                        if b < a || slot[b] == EMPTY_SLOT {
+                            continue;
+                        }
+                        let kb = slot[b] as usize;
+                        let (pb, db) = (pos_box[kb], disp_box[kb]);
+                        let gx = (pb[0] - pa[2]).max(pa[0] - pb[2]).max(0.0);
+                        let gy = (pb[1] - pa[3]).max(pa[1] - pb[3]).max(0.0);
+                        let gap = (gx * gx + gy * gy).sqrt();
+                        if gap > reach {
+                            continue;
+                        }
+                        let ex = (da[2] - db[0]).max(db[2] - da[0]);
+                        let ey = (da[3] - db[1]).max(db[3] - da[1]);
+                        let allowed = skin.max(gap - re);
+                        if ex * ex + ey * ey >= allowed * allowed {
+                            return false;
+                        }
                     }
                 }
-            }
-            true
-        })
+                true
+            })
     }
 }
 
@@ -529,6 +603,7 @@ impl CandidateList {
         self.concatenate(nchunks, n);
         self.build_pos.clear();
         self.build_pos.extend_from_slice(pos);
+        self.motion.binned = false;
         self.builds += 1;
     }
 
@@ -601,6 +676,7 @@ impl CandidateList {
         });
         self.concatenate(nchunks, next as usize);
         crate::particles::retain_by(&mut self.build_pos, keep);
+        self.motion.binned = false;
     }
 
     /// Particles the list holds rows for.
@@ -1196,9 +1272,13 @@ mod tests {
             ((s >> 33) as f64) / (1u64 << 31) as f64
         };
         let (mut kept, mut rebuilt) = (0, 0);
-        for _ in 0..60 {
-            let mut cand = CandidateList::new(re, skin);
-            cand.build(&space, &base, &kind);
+        let mut cand = CandidateList::new(re, skin);
+        for round in 0..120 {
+            // Two motions per build: the second test reuses the blocks the
+            // first binned from the build positions.
+            if round % 2 == 0 {
+                cand.build(&space, &base, &kind);
+            }
             // A translation of up to 3 skins, a smooth shear of up to 1.5
             // skins across the block, a jump of up to 1.5 skins across
             // y = 0.5 (a shear layer) and a jitter of up to a skin.
@@ -1231,6 +1311,70 @@ mod tests {
                 );
             }
         }
-        assert!(kept > 10 && rebuilt > 10, "kept {kept}, rebuilt {rebuilt}");
+        assert!(kept > 20 && rebuilt > 20, "kept {kept}, rebuilt {rebuilt}");
+    }
+
+    /// After a retain the relative-motion test bins the survivors afresh:
+    /// a list binned, then thinned (every third particle gone, the rest
+    /// renumbered), then sheared (the upper half sliding by 0.3 to 2 skins,
+    /// with a jitter), is kept only when it holds every pair of the
+    /// survivors; the small slides keep it, the large ones rebuild it.
+    #[test]
+    fn a_retained_list_is_binned_afresh() {
+        let space = Space {
+            min: [0.0, 0.0],
+            max: [4.0, 1.0],
+            period_x: None,
+        };
+        let (re, skin) = (0.1, 0.04);
+        let base: Vec<Vector> = jittered(1500, 5)
+            .into_iter()
+            .map(|p| [0.5 + 0.5 * p[0], 0.1 + 0.8 * p[1]])
+            .collect();
+        let kind = vec![Kind::Fluid; base.len()];
+        let keep: Vec<bool> = (0..base.len()).map(|i| i % 3 != 0).collect();
+        let survivors: Vec<Vector> = base
+            .iter()
+            .zip(&keep)
+            .filter(|(_, &k)| k)
+            .map(|(p, _)| *p)
+            .collect();
+        let (mut kept, mut rebuilt) = (0, 0);
+        for (m, shift) in [0.3, 0.6, 0.9, 1.2, 2.0].into_iter().enumerate() {
+            let mut cand = CandidateList::new(re, skin);
+            cand.build(&space, &base, &kind);
+            // Bins the build positions of all 1500.
+            let _ = cand.needs_rebuild(
+                &space,
+                &base
+                    .iter()
+                    .map(|p| [p[0] + shift * skin, p[1]])
+                    .collect::<Vec<_>>(),
+            );
+            cand.retain(&keep);
+            let moved: Vec<Vector> = survivors
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    // The upper half slides by `shift` skins over the lower.
+                    let jitter = 0.3 * skin * (((i * 7 + m) % 11) as Real / 10.0 - 0.5);
+                    let slide = if p[1] > 0.5 { shift * skin } else { 0.0 };
+                    [p[0] + slide + jitter, p[1] - jitter]
+                })
+                .collect();
+            if cand.needs_rebuild(&space, &moved) {
+                rebuilt += 1;
+                continue;
+            }
+            kept += 1;
+            let kind = vec![Kind::Fluid; moved.len()];
+            for (i, j) in pairs_within(&space, &moved, &kind, re) {
+                assert!(
+                    cand.row(i as usize).binary_search(&j).is_ok(),
+                    "pair ({i}, {j}) missing from a kept list after a retain (shift {shift})"
+                );
+            }
+        }
+        assert!(kept > 0 && rebuilt > 0, "kept {kept}, rebuilt {rebuilt}");
     }
 }
