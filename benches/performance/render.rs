@@ -257,7 +257,15 @@ fn study(md: &mut String) {
         r0.git_revision,
         if done && total <= 600.0 { "yes" } else { "no" }
     );
-    let _ = writeln!(md, "| case | particles | steps | wall time | per simulated second | peak RSS | status |\n|---|---|---|---|---|---|---|");
+    // A sweep's runs share one process, and a record keeps its high-water
+    // mark at the run's end: the largest of the runs so far, and side by
+    // side of the runs together.
+    let rss = if beside > 1 {
+        "peak RSS (the process's so far, the runs side by side together)"
+    } else {
+        "peak RSS (the process's so far)"
+    };
+    let _ = writeln!(md, "| case | particles | steps | wall time | per simulated second | {rss} | status |\n|---|---|---|---|---|---|---|");
     for (h0, r) in &study {
         let _ = writeln!(
             md,
@@ -275,7 +283,12 @@ fn study(md: &mut String) {
                 ))
         );
     }
-    let _ = writeln!(md, "\nFrom the run records of {SWEEP} ({command}); the sweep file says why its settings are what they are.\n");
+    let command = if beside > 1 {
+        format!("`cargo run --release -- compare {SWEEP} --no-report --jobs {beside}`")
+    } else {
+        command
+    };
+    let _ = writeln!(md, "\nFrom the run records of {SWEEP} ({command}); the sweep file says why its settings are what they are. One measurement of the whole study: this machine's speed drifts by up to 2–3× over hours, so a study time is comparable only with another revision's measured beside it (the README gives such pairs), and a time just under the target is no margin in a slow phase.\n");
 }
 
 /// "; two 1-thread copies side by side reach 1.78× (median ...)" when the
