@@ -257,13 +257,14 @@ fn study(md: &mut String) {
         r0.git_revision,
         if done && total <= 600.0 { "yes" } else { "no" }
     );
-    // A sweep's runs share one process, and a record keeps its high-water
-    // mark at the run's end: the largest of the runs so far, and side by
-    // side of the runs together.
+    // A sweep's runs share one process, and a record keeps the process's
+    // peak (VmHWM) as read at the run's end: side by side, of the runs
+    // together. (The kernel updates it lazily: after memory was returned,
+    // a later read may show less than an earlier one.)
     let rss = if beside > 1 {
-        "peak RSS (the process's so far, the runs side by side together)"
+        "peak RSS (the process's at the run's end, the runs side by side together)"
     } else {
-        "peak RSS (the process's so far)"
+        "peak RSS (the process's at the run's end)"
     };
     let _ = writeln!(md, "| case | particles | steps | wall time | per simulated second | {rss} | status |\n|---|---|---|---|---|---|---|");
     for (h0, r) in &study {
