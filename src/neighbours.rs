@@ -105,6 +105,27 @@ impl Space {
     }
 }
 
+/// Stable counting sort: `sorted` gets 0..keys.len() ordered by key. On
+/// entry `start[k + 1]` holds the count of key k and `start[0]` is 0 (one
+/// entry per key and one more); on exit `start[k]..start[k + 1]` indexes
+/// key k's run in `sorted`.
+fn counting_sort(keys: &[u32], start: &mut [u32], sorted: &mut Vec<u32>) {
+    for k in 1..start.len() {
+        start[k] += start[k - 1];
+    }
+    sorted.resize(keys.len(), 0);
+    // A cursor per key: start[k] advances to the old start[k + 1].
+    for (i, &k) in keys.iter().enumerate() {
+        let at = &mut start[k as usize];
+        sorted[*at as usize] = i as u32;
+        *at += 1;
+    }
+    for k in (1..start.len()).rev() {
+        start[k] = start[k - 1];
+    }
+    start[0] = 0;
+}
+
 /// Cell list with a counting sort by cell.
 #[derive(Debug, Default, Clone)]
 pub struct CellGrid {
@@ -163,24 +184,7 @@ impl CellGrid {
         for &c in &self.particle_cell {
             self.cell_start[c as usize + 1] += 1;
         }
-        for c in 0..ncell {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.sorted.resize(n, 0);
-        // Stable counting sort: a cursor per cell (reuses `cell_start` shifted).
-        let mut cursor_shift = std::mem::take(&mut self.cell_start);
-        for i in 0..n {
-            let c = self.particle_cell[i] as usize;
-            let slot = cursor_shift[c];
-            self.sorted[slot as usize] = i as u32;
-            cursor_shift[c] += 1;
-        }
-        // Restore the starts: after the pass cursor[c] == old start[c + 1].
-        for c in (1..=ncell).rev() {
-            cursor_shift[c] = cursor_shift[c - 1];
-        }
-        cursor_shift[0] = 0;
-        self.cell_start = cursor_shift;
+        counting_sort(&self.particle_cell, &mut self.cell_start, &mut self.sorted);
         self.sorted_pos.resize(n, [0.0; 2]);
         let sorted = &self.sorted;
         self.sorted_pos
@@ -377,6 +381,7 @@ impl MotionBlocks {
         self.used.clear();
         self.pos_box.clear();
         self.start.clear();
+        self.start.push(0);
         self.particle_slot.clear();
         self.outside = false;
         for p in build_pos {
@@ -395,32 +400,14 @@ impl MotionBlocks {
             }
             let k = self.slot[b] as usize;
             grow(&mut self.pos_box[k], *p);
-            self.start[k] += 1;
+            self.start[k + 1] += 1;
             self.particle_slot.push(k as u32);
         }
         self.binned = true;
         if self.outside {
             return;
         }
-        // Counts to starts, then the members by a counting sort.
-        let mut sum = 0u32;
-        for c in self.start.iter_mut() {
-            let n = *c;
-            *c = sum;
-            sum += n;
-        }
-        self.start.push(sum);
-        self.members.resize(sum as usize, 0);
-        for (i, &k) in self.particle_slot.iter().enumerate() {
-            let at = &mut self.start[k as usize];
-            self.members[*at as usize] = i as u32;
-            *at += 1;
-        }
-        // After the pass start[k] is the old start[k + 1]: shift back.
-        for k in (1..self.start.len()).rev() {
-            self.start[k] = self.start[k - 1];
-        }
-        self.start[0] = 0;
+        counting_sort(&self.particle_slot, &mut self.start, &mut self.members);
         self.disp_box.resize(self.used.len(), EMPTY_BOX);
     }
 
