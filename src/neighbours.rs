@@ -1233,6 +1233,21 @@ mod tests {
         v
     }
 
+    /// The relative-motion tests' block: 1500 jittered particles in
+    /// [0.5, 1] × [0.1, 0.9] of a 4 × 1 box, re = 0.1, skin 0.04.
+    fn motion_block(seed: u64) -> (Space, Real, Real, Vec<Vector>) {
+        let space = Space {
+            min: [0.0, 0.0],
+            max: [4.0, 1.0],
+            period_x: None,
+        };
+        let base = jittered(1500, seed)
+            .into_iter()
+            .map(|p| [0.5 + 0.5 * p[0], 0.1 + 0.8 * p[1]])
+            .collect();
+        (space, 0.1, 0.04, base)
+    }
+
     /// The relative-motion test never keeps a list that misses a pair: a
     /// lattice block carried as a whole (a jet) and sheared by random
     /// amounts, checked against a fresh build; a list kept after more than
@@ -1240,16 +1255,7 @@ mod tests {
     /// can say yes.
     #[test]
     fn a_list_kept_after_motion_holds_every_pair() {
-        let space = Space {
-            min: [0.0, 0.0],
-            max: [4.0, 1.0],
-            period_x: None,
-        };
-        let (re, skin) = (0.1, 0.04);
-        let base: Vec<Vector> = jittered(1500, 7)
-            .into_iter()
-            .map(|p| [0.5 + 0.5 * p[0], 0.1 + 0.8 * p[1]])
-            .collect();
+        let (space, re, skin, base) = motion_block(7);
         let kind = vec![Kind::Fluid; base.len()];
         let mut s = 11u64;
         let mut rnd = || {
@@ -1308,16 +1314,7 @@ mod tests {
     /// survivors; the small slides keep it, the large ones rebuild it.
     #[test]
     fn a_retained_list_is_binned_afresh() {
-        let space = Space {
-            min: [0.0, 0.0],
-            max: [4.0, 1.0],
-            period_x: None,
-        };
-        let (re, skin) = (0.1, 0.04);
-        let base: Vec<Vector> = jittered(1500, 5)
-            .into_iter()
-            .map(|p| [0.5 + 0.5 * p[0], 0.1 + 0.8 * p[1]])
-            .collect();
+        let (space, re, skin, base) = motion_block(5);
         let kind = vec![Kind::Fluid; base.len()];
         let keep: Vec<bool> = (0..base.len()).map(|i| i % 3 != 0).collect();
         let survivors: Vec<Vector> = base
