@@ -45,7 +45,9 @@ pub struct EffectContext<'a> {
     pub particles: &'a mut Particles,
     /// Body-force acceleration per particle (zeroed before the BodyForce stage).
     pub force: &'a mut [Vector],
-    /// Candidate neighbours, valid for the current positions.
+    /// Candidate neighbours, valid for the current positions in the stages
+    /// that check them first (after the predictor, and at the step start
+    /// when an effect there [`Effect::reads_candidates`]).
     pub candidates: &'a CandidateList,
     pub space: &'a Space,
     pub dt: Real,

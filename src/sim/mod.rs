@@ -296,12 +296,23 @@ impl Simulation {
     /// way, since a valid list holds every pair within the cut-off in index
     /// order.
     fn candidates_read_before_predictor(&self) -> bool {
-        self.pressure.cfg.source.view().needs_start_of_step()
-            || self.viscosity.as_ref().is_some_and(|v| v.needs_pairs())
+        self.source_needs_start()
+            || self.viscosity_needs_pairs()
             || self
                 .effects
                 .iter()
                 .any(|e| e.stage() == Stage::BodyForce && e.reads_candidates())
+    }
+
+    /// Whether the PPE source reads the start of the step (nᵏ, its rate),
+    /// so that the pairs are refreshed before the predictor.
+    fn source_needs_start(&self) -> bool {
+        self.pressure.cfg.source.view().needs_start_of_step()
+    }
+
+    /// Whether the viscosity scheme reads the pairs in the predictor.
+    fn viscosity_needs_pairs(&self) -> bool {
+        self.viscosity.as_ref().is_some_and(|v| v.needs_pairs())
     }
 
     /// Make the candidate list valid for the current positions (sorting the
@@ -508,8 +519,8 @@ impl Simulation {
             .for_each(|f| *f = [0.0; 2]);
         self.timers.add("forces", t.elapsed().as_secs_f64());
         self.run_effects(Stage::BodyForce, dt);
-        let needs_start = self.pressure.cfg.source.view().needs_start_of_step();
-        let needs_pairs = self.viscosity.as_ref().is_some_and(|v| v.needs_pairs());
+        let needs_start = self.source_needs_start();
+        let needs_pairs = self.viscosity_needs_pairs();
         if needs_start {
             self.refresh_pairs(Rows::FluidAndWall);
             self.start_of_step();
