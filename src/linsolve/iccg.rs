@@ -159,7 +159,7 @@ impl Build<dyn LinearSolver> for IccgParams {
 /// is.
 ///
 /// Parallel by a one-level nested dissection (George 1973): the rows are
-/// cut into `ranges` ranges of equal non-zeros, and every row with a
+/// cut into `ranges` ranges of equal sweep cost ([`sweep_cost`]), and every row with a
 /// neighbour in an earlier range joins a separator that is eliminated last.
 /// No two ranges are then coupled, so they factorise and solve in parallel,
 /// and the separator (the rows along the cuts, a few per cent) runs alone.
@@ -206,6 +206,30 @@ pub struct Ic0 {
     /// MDIC: by positions, the sum of each row's kept entries after it in
     /// the elimination order.
     upper_sum: Vec<f64>,
+    /// Running total of [`sweep_cost`] over the rows (where the cut goes).
+    sweep_cost: Vec<u32>,
+}
+
+/// Entries of a row whose column lies more than this many rows away.
+const FAR: u32 = 64;
+
+/// What row i costs a triangular sweep, in units of one near entry: its
+/// entries, each reaching further than [`FAR`] rows counted twice. Such
+/// entries come from rows that are far apart in the cell order (the
+/// neighbouring cell columns of a deep reservoir, hundreds of rows away)
+/// and cost the sweeps about 1.7 times a near one (measured on the
+/// h0 = 10 m state of the performance report: forward 0.57 ns per entry
+/// plus 0.39 ns per far one, backward 0.72 plus 0.86), so ranges of equal
+/// non-zeros left the reservoir's range up to 37 % slower than the other.
+/// Counting them keeps the ranges' sweeps about equally long, which is
+/// what the threads wait on.
+#[inline]
+fn sweep_cost(a: &CsrMatrix, i: usize) -> u32 {
+    let cols = a.row(i).0;
+    let i = i as u32;
+    let lo = cols.partition_point(|&j| j + FAR < i);
+    let hi = cols.partition_point(|&j| j <= i + FAR);
+    (cols.len() + lo + (cols.len() - hi)) as u32
 }
 
 /// Where a row stands in the cut.
@@ -468,6 +492,13 @@ impl Ic0 {
         &self.order
     }
 
+    /// The cut's ranges, as their first rows (original numbering), with n
+    /// last.
+    #[cfg(test)]
+    pub(super) fn range_starts(&self) -> &[usize] {
+        &self.starts
+    }
+
     /// Rows in the separator (for profiling).
     pub fn separator_len(&self) -> usize {
         self.separator().len()
@@ -478,17 +509,19 @@ impl Ic0 {
         self.first.last().copied().unwrap_or(0)..self.n
     }
 
-    /// Ranges of equal non-zeros, the separator and the elimination order.
+    /// Ranges of equal sweep cost, the separator and the elimination order.
     fn cut(&mut self, a: &CsrMatrix, nb: usize) {
         let n = a.n;
-        let nnz = a.nnz() as u64;
         self.starts.clear();
         self.starts.push(0);
-        for k in 1..nb {
-            let target = k as u64 * nnz / nb as u64;
-            let s = a.row_ptr[..n].partition_point(|&e| (e as u64) < target);
-            let last = *self.starts.last().unwrap();
-            self.starts.push(s.max(last));
+        if nb > 1 {
+            let total = super::row_pointers(&mut self.sweep_cost, n, |i| sweep_cost(a, i)) as u64;
+            for k in 1..nb {
+                let target = k as u64 * total / nb as u64;
+                let s = self.sweep_cost[..n].partition_point(|&e| (e as u64) < target);
+                let last = *self.starts.last().unwrap();
+                self.starts.push(s.max(last));
+            }
         }
         self.starts.push(n);
         self.shape.resize(n, RowShape::Clear);

@@ -480,6 +480,74 @@ fn cut_ic0_is_the_complete_ic0_of_its_order() {
     }
 }
 
+/// Guards the balance of the cut: a deep block (columns of 100 rows, so
+/// the neighbouring columns' entries lie 100 rows away) before a shallow
+/// one (columns of 8) with about the same non-zeros. Ranges of equal
+/// non-zeros would cut at the blocks' border, leaving the deep range's
+/// sweeps about a third longer; the cut counts far entries twice, so it
+/// goes into the deep block and the two ranges' costs, counted here
+/// independently, agree to within one column.
+#[test]
+fn the_cut_balances_far_entries_against_near_ones() {
+    let (deep, shallow) = (mps_like(8, 100, 0.05), mps_like(100, 8, 0.05));
+    let n = deep.n + shallow.n;
+    let mut t = Vec::new();
+    for (m, off) in [(&deep, 0), (&shallow, deep.n)] {
+        for i in 0..m.n {
+            let (c, v) = m.row(i);
+            t.extend(
+                c.iter()
+                    .zip(v)
+                    .map(|(&j, &w)| (off + i, off + j as usize, w)),
+            );
+        }
+    }
+    let a = CsrMatrix::from_triplets(n, &t);
+    let (nnz_deep, nnz_shallow) = (
+        a.row_ptr[deep.n] as f64,
+        (a.nnz() - a.row_ptr[deep.n] as usize) as f64,
+    );
+    assert!(
+        (nnz_deep / nnz_shallow - 1.0).abs() < 0.05,
+        "{nnz_deep} vs {nnz_shallow}"
+    );
+    let mut ic = Ic0::default();
+    ic.factorise(&a, 2).unwrap();
+    let s = ic.range_starts()[1];
+    let cost = |rows: std::ops::Range<usize>| -> usize {
+        rows.map(|i| {
+            a.row(i)
+                .0
+                .iter()
+                .map(|&j| {
+                    if (j as i64 - i as i64).abs() > 64 {
+                        2
+                    } else {
+                        1
+                    }
+                })
+                .sum::<usize>()
+        })
+        .sum()
+    };
+    let far = (0..deep.n)
+        .flat_map(|i| a.row(i).0.iter().map(move |&j| (j as i64 - i as i64).abs()))
+        .filter(|&d| d > 64)
+        .count();
+    assert!(
+        far as f64 > 0.3 * nnz_deep,
+        "the deep block has far entries: {far}"
+    );
+    assert!(
+        s < deep.n - 100,
+        "the cut at row {s} lies inside the deep block ({} rows)",
+        deep.n
+    );
+    let (c0, c1) = (cost(0..s) as f64, cost(s..n) as f64);
+    let column = cost(0..100) as f64;
+    assert!((c0 - c1).abs() <= column, "range costs {c0} and {c1}");
+}
+
 /// Guards the point of the separator: cutting into ranges drops nothing, so
 /// the iterations stay within a few of the one-range IC(0) on the
 /// MPS-like matrix (block-Jacobi IC(0) needed 17 % more on the hydraulic
