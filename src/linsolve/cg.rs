@@ -73,7 +73,7 @@ impl LinearSolver for Cg {
     }
     fn solve(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolveError> {
         let t = Instant::now();
-        let iterations = pcg::<Identity>("cg", a, b, x, &self.params, &mut self.work, None)?;
+        let iterations = pcg::<Identity>("cg", a, b, x, &self.params, &mut self.work, None, None)?;
         let solve_seconds = t.elapsed().as_secs_f64();
         Ok(SolveStats {
             n: a.n,
@@ -125,9 +125,11 @@ impl TeamPrecond for Identity {
 /// on the recursive residual (the caller recomputes the true one for the
 /// record).
 ///
-/// The iterations run on a [`team`]: each thread owns the same chunks of
-/// rows in every phase, and every reduction is summed chunk by chunk in
-/// chunk order, so the iterates do not depend on the thread count.
+/// The iterations run on a [`team`]: in each phase the threads share out
+/// the fixed chunks of rows (the product by `product_work`, the rows'
+/// running work, n + 1 entries, None: their non-zeros; the vector updates
+/// by rows), and every reduction is summed chunk by chunk in chunk order,
+/// so the iterates do not depend on the thread count.
 pub(super) fn pcg<P: TeamPrecond>(
     solver: &'static str,
     a: &CsrMatrix,
@@ -136,8 +138,10 @@ pub(super) fn pcg<P: TeamPrecond>(
     params: &IterativeParams,
     w: &mut PcgWork,
     precond: Option<&P>,
+    product_work: Option<&[u32]>,
 ) -> Result<u32, SolveError> {
     let n = a.n;
+    let product_work = product_work.unwrap_or(&a.row_ptr);
     for v in [&mut w.r, &mut w.z, &mut w.p, &mut w.q] {
         v.resize(n, 0.0);
     }
@@ -178,13 +182,19 @@ pub(super) fn pcg<P: TeamPrecond>(
     // its own contract, between waits.
     team::run(|team| unsafe {
         // Partial sums of `f` over this thread's chunks into one set of
-        // slots, then the total over all chunks in chunk order.
+        // slots, then the total over all chunks in chunk order; `product`:
+        // the chunks shared out by `product_work`.
         let mut set = 0usize;
-        let mut reduce = |f: &dyn Fn(std::ops::Range<usize>) -> f64| -> f64 {
+        let mut reduce = |product: bool, f: &dyn Fn(std::ops::Range<usize>) -> f64| -> f64 {
             let off = (set & 1) * nc;
             set += 1;
-            for (c, rows) in team.chunks(n) {
+            let mut put = |(c, rows): (usize, std::ops::Range<usize>)| {
                 parts.slice(off + c..off + c + 1)[0] = f(rows);
+            };
+            if product {
+                team.chunks_by_work(n, product_work).for_each(&mut put);
+            } else {
+                team.chunks(n).for_each(&mut put);
             }
             team.wait();
             team::total(&parts.read()[off..off + nc])
@@ -196,7 +206,7 @@ pub(super) fn pcg<P: TeamPrecond>(
         let mut rz = match precond {
             Some(m) => {
                 m.apply(team, wr.read(), &wz);
-                reduce(&|rows| {
+                reduce(false, &|rows| {
                     let (r, z) = (wr.read(), wz.read());
                     let p = wp.slice(rows.clone());
                     let mut s = 0.0;
@@ -207,7 +217,7 @@ pub(super) fn pcg<P: TeamPrecond>(
                     s
                 })
             }
-            None => reduce(&|rows| {
+            None => reduce(false, &|rows| {
                 let r = wr.read();
                 wp.slice(rows.clone()).copy_from_slice(&r[rows.clone()]);
                 rows.map(|i| r[i] * r[i]).sum::<f64>()
@@ -216,7 +226,7 @@ pub(super) fn pcg<P: TeamPrecond>(
         let mut rr = rr0;
         for it in 1..=params.max_iter {
             // q = A p and p·q.
-            let pq = reduce(&|rows| {
+            let pq = reduce(true, &|rows| {
                 let p = wp.read();
                 let q = wq.slice(rows.clone());
                 let mut s = 0.0;
@@ -242,7 +252,7 @@ pub(super) fn pcg<P: TeamPrecond>(
             }
             let alpha = rz / pq;
             // x += α p, r −= α q, and r·r.
-            rr = reduce(&|rows| {
+            rr = reduce(false, &|rows| {
                 let (x, r) = (wx.slice(rows.clone()), wr.slice(rows.clone()));
                 let (p, q) = (&wp.read()[rows.clone()], &wq.read()[rows.clone()]);
                 let mut s = 0.0;
@@ -265,7 +275,7 @@ pub(super) fn pcg<P: TeamPrecond>(
             let rz_new = match precond {
                 Some(m) => {
                     m.apply(team, wr.read(), &wz);
-                    reduce(&dot_rz)
+                    reduce(false, &dot_rz)
                 }
                 None => rr,
             };

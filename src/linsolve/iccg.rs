@@ -499,6 +499,13 @@ impl Ic0 {
         &self.starts
     }
 
+    /// The running [`sweep_cost`] over the rows of the last cut (n + 1
+    /// entries), or None without a cut (one range).
+    pub(super) fn sweep_costs(&self) -> Option<&[u32]> {
+        (self.starts.len() > 2 && self.sweep_cost.len() == self.n + 1)
+            .then_some(&self.sweep_cost[..])
+    }
+
     /// Rows in the separator (for profiling).
     pub fn separator_len(&self) -> usize {
         self.separator().len()
@@ -948,6 +955,7 @@ impl LinearSolver for Iccg {
             &self.params.iterative(),
             &mut self.work,
             Some(&precond),
+            self.ic.sweep_costs(),
         )?;
         let solve_seconds = t1.elapsed().as_secs_f64();
         Ok(SolveStats {

@@ -76,9 +76,50 @@ impl Team<'_> {
 
     /// This thread's chunks of `0..n` rows, as (chunk index, rows).
     pub fn chunks(&self, n: usize) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
-        self.share(n.div_ceil(CHUNK))
-            .map(move |c| (c, c * CHUNK..((c + 1) * CHUNK).min(n)))
+        rows_of(self.share(n.div_ceil(CHUNK)), n)
     }
+
+    /// This thread's chunks of `0..n` rows when rows differ in work:
+    /// contiguous, in thread order, each about an equal share of the
+    /// total, where `work[r]` is the (non-decreasing) work of rows `0..r`
+    /// (n + 1 entries, a row pointer). Only which thread takes a chunk
+    /// changes, never a chunk's rows, so every sum stays the same.
+    pub fn chunks_by_work(
+        &self,
+        n: usize,
+        work: &[u32],
+    ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+        let nc = n.div_ceil(CHUNK);
+        let total = work[n] as u64;
+        // The first chunk whose first row reaches thread t's share.
+        let bound = |t: usize| {
+            let target = t as u64 * total / self.size as u64;
+            let (mut lo, mut hi) = (0, nc);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if (work[mid * CHUNK] as u64) < target {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        let last = if self.index + 1 == self.size {
+            nc
+        } else {
+            bound(self.index + 1)
+        };
+        rows_of(bound(self.index)..last, n)
+    }
+}
+
+/// Chunks as (chunk index, rows of `0..n`).
+fn rows_of(
+    chunks: std::ops::Range<usize>,
+    n: usize,
+) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+    chunks.map(move |c| (c, c * CHUNK..((c + 1) * CHUNK).min(n)))
 }
 
 /// Set while a team runs anywhere in the process.
