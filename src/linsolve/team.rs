@@ -355,4 +355,49 @@ mod tests {
         let serial: f64 = v.iter().sum();
         assert!((one - serial).abs() < 1e-9);
     }
+
+    /// Guards the shares by work: the threads' chunks cover every chunk
+    /// once, in order, and each thread's work is within one chunk's of an
+    /// equal share (rows 0..1000 cost 10 each, the rest 1).
+    #[test]
+    fn chunks_by_work_cover_every_chunk_and_balance_the_work() {
+        let n = 20 * CHUNK + 7;
+        let mut work = vec![0u32; n + 1];
+        for r in 0..n {
+            work[r + 1] = work[r] + if r < 1000 { 10 } else { 1 };
+        }
+        let barrier = SpinBarrier {
+            size: 1,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+        };
+        for size in 1..=4 {
+            let mut next = 0;
+            for index in 0..size {
+                let team = Team {
+                    index,
+                    size,
+                    barrier: &barrier,
+                };
+                let chunks: Vec<_> = team.chunks_by_work(n, &work).collect();
+                let (lo, hi) = chunks
+                    .first()
+                    .zip(chunks.last())
+                    .map_or((next, next), |(a, b)| (a.1.start, b.1.end));
+                assert_eq!(lo, next, "{size} threads, thread {index}");
+                for (c, rows) in &chunks {
+                    assert_eq!(rows.start, c * CHUNK);
+                }
+                next = hi.max(next);
+                let share = (work[hi] - work[lo]) as f64;
+                let fair = work[n] as f64 / size as f64;
+                let chunk_max = (10 * CHUNK) as f64;
+                assert!(
+                    (share - fair).abs() <= chunk_max,
+                    "{size} threads, thread {index}: {share} of {fair}"
+                );
+            }
+            assert_eq!(next, n);
+        }
+    }
 }
