@@ -193,8 +193,11 @@ fn peer_targets(md: &mut String) {
 
 /// The seed's full study: the runs `scenes/sweeps/seed_study.toml` names,
 /// read from their records (the variant, its sound speed and the Courant
-/// number come from the records, not from here).
+/// number come from the records, not from here). `runs/` is not committed,
+/// so each record found there is copied to `seed_study/` beside this
+/// report, and a checkout without the runs renders from those copies.
 fn study(md: &mut String) {
+    let kept = out_dir().join("seed_study");
     const SWEEP: &str = "scenes/sweeps/seed_study.toml";
     let command = format!("`cargo run --release -- compare {SWEEP} --no-report`");
     let specs =
@@ -204,10 +207,25 @@ fn study(md: &mut String) {
     let mut study = Vec::new();
     for spec in &specs {
         let p = Path::new(ROOT).join(&spec.dir).join("run.json");
-        if let Ok(t) = std::fs::read_to_string(&p) {
-            if let Ok(r) = serde_json::from_str::<mpslab::run::record::RunRecord>(&t) {
-                study.push((spec.h0, r));
+        let copy = kept.join(format!(
+            "{}.json",
+            Path::new(&spec.dir)
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+        ));
+        let text = match std::fs::read_to_string(&p) {
+            Ok(t) => {
+                let _ = std::fs::create_dir_all(&kept);
+                std::fs::write(&copy, &t).expect("copy a seed-study record");
+                Some(t)
             }
+            Err(_) => std::fs::read_to_string(&copy).ok(),
+        };
+        if let Some(r) =
+            text.and_then(|t| serde_json::from_str::<mpslab::run::record::RunRecord>(&t).ok())
+        {
+            study.push((spec.h0, r));
         }
     }
     if study.is_empty() {
@@ -289,7 +307,7 @@ fn study(md: &mut String) {
     } else {
         command
     };
-    let _ = writeln!(md, "\nFrom the run records of {SWEEP} ({command}); the sweep file says why its settings are what they are. One measurement of the whole study: this machine's speed drifts by up to 2–3× over hours, so a study time is comparable only with another revision's measured beside it (the README gives such pairs), and a time just under the target is no margin in a slow phase.\n");
+    let _ = writeln!(md, "\nFrom the run records of {SWEEP} ({command}; copies in [seed_study/](seed_study/)); the sweep file says why its settings are what they are. One measurement of the whole study: this machine's speed drifts by up to 2–3× over hours, so a study time is comparable only with another revision's measured beside it (the README gives such pairs), and a time just under the target is no margin in a slow phase.\n");
 }
 
 /// "; two 1-thread copies side by side reach 1.78× (median ...)" when the
