@@ -342,7 +342,10 @@ fn mark_kept(a: &CsrMatrix, cut: &[f64], kept: &mut Vec<u8>, diag: &mut Vec<f64>
             for ((f, &j), &x) in flags.iter_mut().zip(c).zip(v) {
                 let keep = (j as usize == i) | (x.abs() >= ci.min(cut[j as usize]));
                 *f = keep as u8;
-                sum += if keep { 0.0 } else { x };
+                // x × 1 or x × 0 (±0.0, which leaves the sum's bits as
+                // they are): no select, which LLVM compiles as a branch
+                // that mispredicts on about half the entries.
+                sum += x * (!keep as u8 as f64);
             }
             *d = sum;
         });
