@@ -505,8 +505,7 @@ impl Ic0 {
     /// The running [`sweep_cost`] over the rows of the last cut (n + 1
     /// entries), or None without a cut (one range).
     pub(super) fn sweep_costs(&self) -> Option<&[u32]> {
-        (self.starts.len() > 2 && self.sweep_cost.len() == self.n + 1)
-            .then_some(&self.sweep_cost[..])
+        (self.starts.len() > 2).then_some(&self.sweep_cost[..])
     }
 
     /// Rows in the separator (for profiling).

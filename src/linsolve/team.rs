@@ -91,19 +91,13 @@ impl Team<'_> {
     ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
         let nc = n.div_ceil(CHUNK);
         let total = work[n] as u64;
-        // The first chunk whose first row reaches thread t's share.
+        // The first chunk whose first row reaches thread t's share: the
+        // chunk that starts at or after the first such row.
         let bound = |t: usize| {
             let target = t as u64 * total / self.size as u64;
-            let (mut lo, mut hi) = (0, nc);
-            while lo < hi {
-                let mid = (lo + hi) / 2;
-                if (work[mid * CHUNK] as u64) < target {
-                    lo = mid + 1;
-                } else {
-                    hi = mid;
-                }
-            }
-            lo
+            work[..n]
+                .partition_point(|&w| (w as u64) < target)
+                .div_ceil(CHUNK)
         };
         let last = if self.index + 1 == self.size {
             nc
