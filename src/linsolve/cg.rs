@@ -1,7 +1,7 @@
 use super::team::{self, Team};
 use super::{relative_residual, CsrMatrix, IterativeParams, LinearSolver, SolveError, SolveStats};
 use crate::choice::{Build, Choice, ChoiceInfo};
-use crate::par::{self, DisjointWriter};
+use crate::par::DisjointWriter;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -109,6 +109,25 @@ pub(super) trait TeamPrecond: Sync {
     /// `z` has at least as many entries as `r`, and nobody else reads or
     /// writes it during the call.
     unsafe fn apply(&self, team: &Team, r: &[f64], z: &DisjointWriter<f64>);
+
+    /// Moves the start `x` before the first residual is taken (the
+    /// deflated start), with `r` as scratch and `work` the product's
+    /// shares (as in [`pcg`]). Every thread of the team calls it; it ends
+    /// with a wait. Default: `x` stays.
+    ///
+    /// # Safety
+    /// `x` and `r` have `a.n` entries, and nobody else reads or writes
+    /// them during the call.
+    unsafe fn correct_start(
+        &self,
+        _team: &Team,
+        _a: &CsrMatrix,
+        _b: &[f64],
+        _x: &DisjointWriter<f64>,
+        _r: &DisjointWriter<f64>,
+        _work: &[u32],
+    ) {
+    }
 }
 
 /// No preconditioner (M = I): plain CG.
@@ -145,25 +164,8 @@ pub(super) fn pcg<P: TeamPrecond>(
     for v in [&mut w.r, &mut w.z, &mut w.p, &mut w.q] {
         v.resize(n, 0.0);
     }
-    let bnorm = par::dot(b, b).sqrt();
-    if !bnorm.is_finite() {
-        return Err(SolveError::NonFinite {
-            solver,
-            what: "right-hand side",
-        });
-    }
-    if bnorm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return Ok(0);
-    }
     if x.iter().any(|v| !v.is_finite()) {
         x.iter_mut().for_each(|v| *v = 0.0);
-    }
-    let tol = params.rel_tol * bnorm;
-    a.residual(b, x, &mut w.r);
-    let rr0 = par::dot(&w.r, &w.r);
-    if rr0.sqrt() <= tol {
-        return Ok(0);
     }
     let nc = n.div_ceil(team::CHUNK);
     w.partials.resize(2 * nc, 0.0);
@@ -178,8 +180,14 @@ pub(super) fn pcg<P: TeamPrecond>(
     // SAFETY, for the whole team body: in every phase each thread writes
     // only its own chunks of x, r, p, q (and its own partial slots) and
     // reads whole vectors only where no thread writes them in that phase;
-    // phases are separated by waits. The preconditioner writes z under
-    // its own contract, between waits.
+    // phases are separated by waits. The preconditioner writes z (and, in
+    // its start, x and r) under its own contract, between waits.
+    //
+    // The start runs in the team too: the norm of b, the preconditioner's
+    // start and the first residual would otherwise be three or four rayon
+    // loops, each waking the pool's other thread (tens of microseconds on
+    // this machine, which is what the solve's second core gains per
+    // iteration).
     team::run(|team| unsafe {
         // Partial sums of `f` over this thread's chunks into one set of
         // slots, then the total over all chunks in chunk order; `product`:
@@ -199,6 +207,38 @@ pub(super) fn pcg<P: TeamPrecond>(
             team.wait();
             team::total(&parts.read()[off..off + nc])
         };
+        let bnorm = reduce(false, &|rows| b[rows].iter().map(|v| v * v).sum::<f64>()).sqrt();
+        if !bnorm.is_finite() {
+            return Err(SolveError::NonFinite {
+                solver,
+                what: "right-hand side",
+            });
+        }
+        if bnorm == 0.0 {
+            for (_, rows) in team.chunks(n) {
+                wx.slice(rows).fill(0.0);
+            }
+            return Ok(0);
+        }
+        let tol = params.rel_tol * bnorm;
+        if let Some(m) = precond {
+            m.correct_start(team, a, b, &wx, &wr, product_work);
+        }
+        // r = b − A x and r·r.
+        let rr0 = reduce(true, &|rows| {
+            let x = wx.read();
+            let r = wr.slice(rows.clone());
+            let mut s = 0.0;
+            for (k, i) in rows.enumerate() {
+                let v = b[i] - a.row_dot(i, x);
+                r[k] = v;
+                s += v * v;
+            }
+            s
+        });
+        if rr0.sqrt() <= tol {
+            return Ok(0);
+        }
         let dot_rz = |rows: std::ops::Range<usize>| {
             let (r, z) = (wr.read(), wz.read());
             rows.map(|i| r[i] * z[i]).sum::<f64>()

@@ -24,7 +24,6 @@ use super::envelope::Envelope;
 use super::team::Team;
 use super::{Cholesky, CsrMatrix, SolveError};
 use crate::par::DisjointWriter;
-use rayon::prelude::*;
 use std::sync::Mutex;
 
 /// Largest mean envelope row (entries from a row's first column to its
@@ -53,9 +52,8 @@ pub struct Deflation {
     /// The envelope factor of E, used when `by_envelope`.
     envelope: Envelope,
     by_envelope: bool,
-    /// A coarse vector, and a fine one for the start's residual.
+    /// A coarse vector.
     rc: Vec<f64>,
-    residual: Vec<f64>,
     fill: Vec<u32>,
 }
 
@@ -102,7 +100,6 @@ impl Deflation {
             c.val.extend_from_slice(&part.e_val);
         }
         self.rc.resize(nc, 0.0);
-        self.residual.resize(n, 0.0);
         // The envelope factor where E's rows stay near the diagonal (mean
         // envelope row ≤ ENVELOPE_ROW); the general sparse one (AMD) else,
         // as at a million particles, where the envelope would be hundreds
@@ -179,32 +176,6 @@ impl Deflation {
         }
     }
 
-    /// x += Z E⁻¹ Zᵀ r.
-    fn add_coarse(&mut self, r: &[f64], x: &mut [f64]) {
-        let (agg_ptr, agg_rows) = (&self.agg_ptr, &self.agg_rows);
-        self.rc
-            .par_iter_mut()
-            .with_min_len(256)
-            .enumerate()
-            .for_each(|(g, s)| {
-                *s = agg_rows[agg_ptr[g] as usize..agg_ptr[g + 1] as usize]
-                    .iter()
-                    .map(|&i| r[i as usize])
-                    .sum();
-            });
-        self.solve_and_prolong(x, 1.0);
-    }
-
-    /// x += sign · Z E⁻¹ rc, with the coarse right-hand side in `rc`.
-    fn solve_and_prolong(&mut self, x: &mut [f64], sign: f64) {
-        CoarseSolve::of(self.by_envelope, &self.envelope, &mut self.chol).solve(&mut self.rc);
-        let (agg, rc) = (&self.agg, &self.rc);
-        x.par_iter_mut()
-            .with_min_len(1024)
-            .enumerate()
-            .for_each(|(i, xi)| *xi += sign * rc[agg[i] as usize]);
-    }
-
     /// Whether the last build factorised E by its envelope (else by the
     /// general sparse Cholesky).
     #[cfg(test)]
@@ -212,18 +183,23 @@ impl Deflation {
         self.by_envelope
     }
 
-    /// The deflated start: x ← x + Q (b − A x).
-    pub fn correct_start(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) {
-        let mut r = std::mem::take(&mut self.residual);
-        a.residual(b, x, &mut r);
-        self.add_coarse(&r, x);
-        self.residual = r;
+    /// The deflated start, x ← x + Z E⁻¹ Zᵀ (b − A x), on a team of its
+    /// own (a solve runs it in the CG team, [`DeflationView::correct_start`]).
+    #[cfg(test)]
+    pub(super) fn correct_start(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64]) {
+        let mut r = vec![0.0; a.n];
+        let (wx, wr) = (DisjointWriter::new(x), DisjointWriter::new(&mut r));
+        let view = self.view();
+        // SAFETY: x and r are this call's alone.
+        super::team::run(|team| unsafe { view.correct_start(team, a, b, &wx, &wr, &a.row_ptr) });
     }
 
     /// The parts the projection reads, and its coarse scratch, for a team.
     pub(super) fn view(&mut self) -> DeflationView<'_> {
         DeflationView {
             agg: &self.agg,
+            agg_ptr: &self.agg_ptr,
+            agg_rows: &self.agg_rows,
             zta_ptr: &self.zta_ptr,
             zta_col: &self.zta_col,
             zta_val: &self.zta_val,
@@ -233,9 +209,11 @@ impl Deflation {
     }
 }
 
-/// The deflation as a team uses it: [`Deflation::project`] in three phases.
+/// The deflation as a team uses it: the deflated start and the projection.
 pub(super) struct DeflationView<'a> {
     agg: &'a [u32],
+    agg_ptr: &'a [u32],
+    agg_rows: &'a [u32],
     zta_ptr: &'a [u32],
     zta_col: &'a [u32],
     zta_val: &'a [f64],
@@ -273,6 +251,59 @@ impl<'a> CoarseSolve<'a> {
 }
 
 impl DeflationView<'_> {
+    /// The deflated start, x ← x + Z E⁻¹ Zᵀ (b − A x), so that Zᵀ r₀ = 0:
+    /// the residual into `r` by chunks (shared by `work`, as the CG
+    /// product), its restriction by shares of the aggregates, the coarse
+    /// solve on thread 0, the prolongation by chunks; ends with a wait.
+    /// # Safety
+    /// Every thread of the team calls it with the same x and r (a.n
+    /// entries), which nobody else touches during the call.
+    pub(super) unsafe fn correct_start(
+        &self,
+        team: &Team,
+        a: &CsrMatrix,
+        b: &[f64],
+        x: &DisjointWriter<f64>,
+        r: &DisjointWriter<f64>,
+        work: &[u32],
+    ) {
+        let n = a.n;
+        {
+            let xr = x.read();
+            for (_, rows) in team.chunks_by_work(n, work) {
+                let start = rows.start;
+                for (k, ri) in r.slice(rows).iter_mut().enumerate() {
+                    *ri = b[start + k] - a.row_dot(start + k, xr);
+                }
+            }
+        }
+        team.wait();
+        let nc = self.rc.len();
+        {
+            let rr = r.read();
+            let rows = team.share(nc);
+            for (s, g) in self.rc.slice(rows.clone()).iter_mut().zip(rows) {
+                *s = self.agg_rows[self.agg_ptr[g] as usize..self.agg_ptr[g + 1] as usize]
+                    .iter()
+                    .map(|&i| rr[i as usize])
+                    .sum();
+            }
+        }
+        team.wait();
+        if team.index == 0 {
+            self.coarse.solve(self.rc.slice(0..nc));
+        }
+        team.wait();
+        let rc = self.rc.read();
+        for (_, rows) in team.chunks(n) {
+            let start = rows.start;
+            for (k, xi) in x.slice(rows).iter_mut().enumerate() {
+                *xi += rc[self.agg[start + k] as usize];
+            }
+        }
+        team.wait();
+    }
+
     /// z ← z − Z E⁻¹ (Zᵀ A) z: the coarse rows shared out, the coarse
     /// solve on thread 0, the prolongation by chunks; ends with a wait.
     /// # Safety

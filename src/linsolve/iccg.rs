@@ -880,6 +880,21 @@ impl TeamPrecond for IcPrecond<'_> {
             d.project(team, z);
         }
     }
+
+    /// The deflated start (Zᵀ r₀ = 0).
+    unsafe fn correct_start(
+        &self,
+        team: &Team,
+        a: &CsrMatrix,
+        b: &[f64],
+        x: &DisjointWriter<f64>,
+        r: &DisjointWriter<f64>,
+        work: &[u32],
+    ) {
+        if let Some(d) = &self.deflation {
+            d.correct_start(team, a, b, x, r, work);
+        }
+    }
 }
 
 /// CG preconditioned with IC(0) (Meijerink & van der Vorst 1977): the usual
@@ -938,13 +953,6 @@ impl LinearSolver for Iccg {
         coarse?;
         let setup_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        if let Some(d) = self.deflation.as_mut() {
-            // The deflated start (Zᵀ r₀ = 0) from a finite guess.
-            if x.iter().any(|v| !v.is_finite()) {
-                x.iter_mut().for_each(|v| *v = 0.0);
-            }
-            d.correct_start(a, b, x);
-        }
         let precond = IcPrecond {
             ic: &self.ic,
             deflation: self.deflation.as_mut().map(|d| d.view()),
