@@ -43,6 +43,25 @@ pub fn gather_dot<V: Copy + Into<f64>>(cols: &[u32], vals: &[V], x: impl Fn(usiz
     (s[0] + s[1]) + (s[2] + s[3])
 }
 
+/// a · b over contiguous slices of equal length, with [`gather_dot`]'s four
+/// partial sums (the envelope factor's sweeps and inner products).
+#[inline(always)]
+pub fn contiguous_dot(a: &[f64], b: &[f64]) -> f64 {
+    let b = &b[..a.len()];
+    let mut s = [0.0f64; 4];
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (at, bt) = (a4.remainder(), b4.remainder());
+    for (x, y) in a4.zip(b4) {
+        for l in 0..4 {
+            s[l] += x[l] * y[l];
+        }
+    }
+    for (l, (&x, &y)) in at.iter().zip(bt).enumerate() {
+        s[l] += x * y;
+    }
+    (s[0] + s[1]) + (s[2] + s[3])
+}
+
 /// A square sparse matrix in compressed sparse row form with sorted column
 /// indices. `u32` indices: they were the fastest in SpMV here (NUMERICS.md).
 ///

@@ -7,6 +7,7 @@
 //! cheaper to build than the general sparse factorisation, and its solves
 //! are two passes over contiguous rows.
 
+use super::csr::contiguous_dot;
 use super::{CsrMatrix, SolveError};
 
 /// L Lᵀ = A on A's row envelope; buffers kept between factorisations.
@@ -18,6 +19,9 @@ pub struct Envelope {
     /// Row i of L occupies `ptr[i]..ptr[i + 1]` (columns first[i]..=i).
     ptr: Vec<usize>,
     l: Vec<f64>,
+    /// 1 / L_ii: the sweeps multiply instead of dividing, since a division
+    /// on the sweeps' dependency chain costs several multiplications.
+    inv_pivot: Vec<f64>,
 }
 
 impl Envelope {
@@ -42,6 +46,8 @@ impl Envelope {
         }
         self.l.clear();
         self.l.resize(self.ptr[n], 0.0);
+        self.inv_pivot.clear();
+        self.inv_pivot.resize(n, 0.0);
         for i in 0..n {
             let (fi, pi) = (self.first[i] as usize, self.ptr[i]);
             // Row i of A's lower triangle into its envelope row.
@@ -60,11 +66,9 @@ impl Envelope {
                 let k0 = fi.max(fj);
                 let lj = &done[pj + k0 - fj..pj + j - fj];
                 let li = &row[k0 - fi..j - fi];
-                let s: f64 = li.iter().zip(lj).map(|(x, y)| x * y).sum();
-                let ljj = done[pj + j - fj];
-                row[j - fi] = (row[j - fi] - s) / ljj;
+                row[j - fi] = (row[j - fi] - contiguous_dot(li, lj)) * self.inv_pivot[j];
             }
-            let d = row[i - fi] - row[..i - fi].iter().map(|x| x * x).sum::<f64>();
+            let d = row[i - fi] - contiguous_dot(&row[..i - fi], &row[..i - fi]);
             if !(d > 0.0) {
                 return Err(SolveError::NotPositiveDefinite {
                     solver: "envelope cholesky",
@@ -73,6 +77,7 @@ impl Envelope {
                 });
             }
             row[i - fi] = d.sqrt();
+            self.inv_pivot[i] = 1.0 / row[i - fi];
         }
         Ok(())
     }
@@ -82,20 +87,15 @@ impl Envelope {
         let n = self.n;
         for i in 0..n {
             let (fi, pi) = (self.first[i] as usize, self.ptr[i]);
-            let row = &self.l[pi..pi + i + 1 - fi];
-            let s: f64 = row[..i - fi]
-                .iter()
-                .zip(&x[fi..i])
-                .map(|(l, y)| l * y)
-                .sum();
-            x[i] = (x[i] - s) / row[i - fi];
+            let row = &self.l[pi..pi + i - fi];
+            x[i] = (x[i] - contiguous_dot(row, &x[fi..i])) * self.inv_pivot[i];
         }
         for i in (0..n).rev() {
             let (fi, pi) = (self.first[i] as usize, self.ptr[i]);
-            let row = &self.l[pi..pi + i + 1 - fi];
-            let xi = x[i] / row[i - fi];
+            let row = &self.l[pi..pi + i - fi];
+            let xi = x[i] * self.inv_pivot[i];
             x[i] = xi;
-            for (y, l) in x[fi..i].iter_mut().zip(&row[..i - fi]) {
+            for (y, l) in x[fi..i].iter_mut().zip(row) {
                 *y -= l * xi;
             }
         }
