@@ -97,6 +97,8 @@ pub(super) struct PcgWork {
     /// Per-chunk partial sums, two sets used in turn (a fast thread may
     /// write the next reduction while a slow one still reads this one).
     partials: Vec<f64>,
+    /// The product's shares, learnt from the threads' times.
+    balance: team::Balance,
 }
 
 /// A preconditioner applied by a team (see [`team`]): z = M⁻¹ r.
@@ -109,6 +111,28 @@ pub(super) trait TeamPrecond: Sync {
     /// `z` has at least as many entries as `r`, and nobody else reads or
     /// writes it during the call.
     unsafe fn apply(&self, team: &Team, r: &[f64], z: &DisjointWriter<f64>);
+
+    /// z = M⁻¹ r as [`TeamPrecond::apply`], and r·z by chunks: chunk c's
+    /// in-order sum of r_i z_i into `partials[offset + c]` (chunks of
+    /// [`team::CHUNK`] rows); on return both are complete (the call ends
+    /// with a wait). A preconditioner whose last phase runs by those
+    /// chunks folds the sums into it, one phase fewer per iteration, with
+    /// the same bits. Default: `apply`, then the sums.
+    ///
+    /// # Safety
+    /// As `apply`; `partials` has a slot per chunk from `offset`, written
+    /// by nobody else during the call.
+    unsafe fn apply_dot(
+        &self,
+        team: &Team,
+        r: &[f64],
+        z: &DisjointWriter<f64>,
+        partials: &DisjointWriter<f64>,
+        offset: usize,
+    ) {
+        self.apply(team, r, z);
+        chunk_dots(team, r, z, partials, offset);
+    }
 
     /// Moves the start `x` before the first residual is taken (the
     /// deflated start), with `r` as scratch and `work` the product's
@@ -130,6 +154,24 @@ pub(super) trait TeamPrecond: Sync {
     }
 }
 
+/// r·z by chunks into `partials[offset + c]`, then a wait (the second
+/// half of the default [`TeamPrecond::apply_dot`]).
+/// # Safety
+/// As [`TeamPrecond::apply_dot`], with z complete.
+pub(super) unsafe fn chunk_dots(
+    team: &Team,
+    r: &[f64],
+    z: &DisjointWriter<f64>,
+    partials: &DisjointWriter<f64>,
+    offset: usize,
+) {
+    let zr = z.read();
+    for (c, rows) in team.chunks(r.len()) {
+        partials.slice(offset + c..offset + c + 1)[0] = rows.map(|i| r[i] * zr[i]).sum::<f64>();
+    }
+    team.wait();
+}
+
 /// No preconditioner (M = I): plain CG.
 pub(super) enum Identity {}
 
@@ -146,9 +188,10 @@ impl TeamPrecond for Identity {
 ///
 /// The iterations run on a [`team`]: in each phase the threads share out
 /// the fixed chunks of rows (the product by `product_work`, the rows'
-/// running work, n + 1 entries, None: their non-zeros; the vector updates
-/// by rows), and every reduction is summed chunk by chunk in chunk order,
-/// so the iterates do not depend on the thread count.
+/// running work, n + 1 entries, None: their non-zeros, with the shares
+/// that [`team::Balance`] learns from the threads' times; the vector
+/// updates by rows), and every reduction is summed chunk by chunk in chunk
+/// order, so the iterates do not depend on the thread count or the shares.
 pub(super) fn pcg<P: TeamPrecond>(
     solver: &'static str,
     a: &CsrMatrix,
@@ -177,6 +220,8 @@ pub(super) fn pcg<P: TeamPrecond>(
         DisjointWriter::new(&mut w.q),
     );
     let parts = DisjointWriter::new(&mut w.partials);
+    let balance = &w.balance;
+    let team_size = std::sync::atomic::AtomicUsize::new(1);
     // SAFETY, for the whole team body: in every phase each thread writes
     // only its own chunks of x, r, p, q (and its own partial slots) and
     // reads whole vectors only where no thread writes them in that phase;
@@ -188,19 +233,29 @@ pub(super) fn pcg<P: TeamPrecond>(
     // loops, each waking the pool's other thread (tens of microseconds on
     // this machine, which is what the solve's second core gains per
     // iteration).
-    team::run(|team| unsafe {
+    let result = team::run(|team| unsafe {
+        if team.index == 0 {
+            team_size.store(team.size, std::sync::atomic::Ordering::Relaxed);
+        }
         // Partial sums of `f` over this thread's chunks into one set of
         // slots, then the total over all chunks in chunk order; `product`:
         // the chunks shared out by `product_work`.
-        let mut set = 0usize;
-        let mut reduce = |product: bool, f: &dyn Fn(std::ops::Range<usize>) -> f64| -> f64 {
-            let off = (set & 1) * nc;
-            set += 1;
+        let set = std::cell::Cell::new(0usize);
+        let next_slots = || {
+            let s = set.get();
+            set.set(s + 1);
+            (s & 1) * nc
+        };
+        let reduce = |product: bool, f: &dyn Fn(std::ops::Range<usize>) -> f64| -> f64 {
+            let off = next_slots();
             let mut put = |(c, rows): (usize, std::ops::Range<usize>)| {
                 parts.slice(off + c..off + c + 1)[0] = f(rows);
             };
             if product {
-                team.chunks_by_work(n, product_work).for_each(&mut put);
+                let t = Instant::now();
+                team.chunks_balanced(n, product_work, balance)
+                    .for_each(&mut put);
+                balance.add(team.index, t.elapsed().as_nanos() as u64);
             } else {
                 team.chunks(n).for_each(&mut put);
             }
@@ -239,10 +294,6 @@ pub(super) fn pcg<P: TeamPrecond>(
         if rr0.sqrt() <= tol {
             return Ok(0);
         }
-        let dot_rz = |rows: std::ops::Range<usize>| {
-            let (r, z) = (wr.read(), wz.read());
-            rows.map(|i| r[i] * z[i]).sum::<f64>()
-        };
         let mut rz = match precond {
             Some(m) => {
                 m.apply(team, wr.read(), &wz);
@@ -314,8 +365,9 @@ pub(super) fn pcg<P: TeamPrecond>(
             }
             let rz_new = match precond {
                 Some(m) => {
-                    m.apply(team, wr.read(), &wz);
-                    reduce(false, &dot_rz)
+                    let off = next_slots();
+                    m.apply_dot(team, wr.read(), &wz, &parts, off);
+                    team::total(&parts.read()[off..off + nc])
                 }
                 None => rr,
             };
@@ -337,5 +389,7 @@ pub(super) fn pcg<P: TeamPrecond>(
             rel_residual: rr.sqrt() / bnorm,
             rel_tol: params.rel_tol,
         })
-    })
+    });
+    w.balance.update(team_size.into_inner());
+    result
 }

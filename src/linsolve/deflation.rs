@@ -306,10 +306,18 @@ impl DeflationView<'_> {
 
     /// z ← z − Z E⁻¹ (Zᵀ A) z: the coarse rows shared out, the coarse
     /// solve on thread 0, the prolongation by chunks; ends with a wait.
+    /// With `dot` = (r, partials, offset), the prolongation also writes
+    /// each chunk's in-order sum of r_i z_i (the new z) into
+    /// `partials[offset + c]`, as [`super::cg::TeamPrecond::apply_dot`].
     /// # Safety
-    /// Every thread of the team calls it with the same z, which nobody
-    /// else touches during the call.
-    pub(super) unsafe fn project(&self, team: &Team, z: &DisjointWriter<f64>) {
+    /// Every thread of the team calls it with the same z (and dot), which
+    /// nobody else touches during the call.
+    pub(super) unsafe fn project(
+        &self,
+        team: &Team,
+        z: &DisjointWriter<f64>,
+        dot: Option<(&[f64], &DisjointWriter<f64>, usize)>,
+    ) {
         let nc = self.rc.len();
         let rows = team.share(nc);
         {
@@ -330,10 +338,23 @@ impl DeflationView<'_> {
         }
         team.wait();
         let rc = self.rc.read();
-        for (_, rows) in team.chunks(z.len()) {
+        for (c, rows) in team.chunks(z.len()) {
             let start = rows.start;
-            for (k, zi) in z.slice(rows).iter_mut().enumerate() {
-                *zi -= rc[self.agg[start + k] as usize];
+            let zs = z.slice(rows);
+            match dot {
+                None => {
+                    for (k, zi) in zs.iter_mut().enumerate() {
+                        *zi -= rc[self.agg[start + k] as usize];
+                    }
+                }
+                Some((r, partials, offset)) => {
+                    let mut s = 0.0;
+                    for (k, zi) in zs.iter_mut().enumerate() {
+                        *zi -= rc[self.agg[start + k] as usize];
+                        s += r[start + k] * *zi;
+                    }
+                    partials.slice(offset + c..offset + c + 1)[0] = s;
+                }
             }
         }
         team.wait();

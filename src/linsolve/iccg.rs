@@ -877,7 +877,23 @@ impl TeamPrecond for IcPrecond<'_> {
     unsafe fn apply(&self, team: &Team, r: &[f64], z: &DisjointWriter<f64>) {
         self.ic.apply_team(team, r, SharedSlice(z.as_mut_ptr()));
         if let Some(d) = &self.deflation {
-            d.project(team, z);
+            d.project(team, z, None);
+        }
+    }
+
+    /// With deflation, r·z is summed in the projection's last phase.
+    unsafe fn apply_dot(
+        &self,
+        team: &Team,
+        r: &[f64],
+        z: &DisjointWriter<f64>,
+        partials: &DisjointWriter<f64>,
+        offset: usize,
+    ) {
+        self.ic.apply_team(team, r, SharedSlice(z.as_mut_ptr()));
+        match &self.deflation {
+            Some(d) => d.project(team, z, Some((r, partials, offset))),
+            None => super::cg::chunk_dots(team, r, z, partials, offset),
         }
     }
 

@@ -16,7 +16,7 @@
 //! its slot, and after the barrier every thread adds the slots in chunk
 //! order, so all threads hold the same bits on any number of threads.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Rows per reduction chunk (fixed, so sums do not depend on the threads).
 pub const CHUNK: usize = 512;
@@ -89,22 +89,124 @@ impl Team<'_> {
         n: usize,
         work: &[u32],
     ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+        let share = |t: usize| t as f64 / self.size as f64;
+        self.chunks_between(n, work, share(self.index), share(self.index + 1))
+    }
+
+    /// As [`Team::chunks_by_work`], with the shares that `balance` has
+    /// learnt from earlier solves (equal ones until it has).
+    pub fn chunks_balanced(
+        &self,
+        n: usize,
+        work: &[u32],
+        balance: &Balance,
+    ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+        let (lo, hi) = balance.share(self.index, self.size);
+        self.chunks_between(n, work, lo, hi)
+    }
+
+    /// The chunks from the first one whose first row reaches the fraction
+    /// `lo` of the total work to the first one reaching `hi` (the last
+    /// thread's run to the end).
+    fn chunks_between(
+        &self,
+        n: usize,
+        work: &[u32],
+        lo: f64,
+        hi: f64,
+    ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
         let nc = n.div_ceil(CHUNK);
-        let total = work[n] as u64;
-        // The first chunk whose first row reaches thread t's share: the
-        // chunk that starts at or after the first such row.
-        let bound = |t: usize| {
-            let target = t as u64 * total / self.size as u64;
+        let total = work[n] as f64;
+        // The first chunk whose first row reaches the fraction: the chunk
+        // that starts at or after the first such row.
+        let bound = |f: f64| {
+            let target = (f * total) as u64;
             work[..n]
                 .partition_point(|&w| (w as u64) < target)
                 .div_ceil(CHUNK)
         };
+        let first = if self.index == 0 { 0 } else { bound(lo) };
         let last = if self.index + 1 == self.size {
             nc
         } else {
-            bound(self.index + 1)
+            bound(hi)
         };
-        rows_of(bound(self.index)..last, n)
+        rows_of(first..last.max(first), n)
+    }
+}
+
+/// Shares of one phase's work that follow the threads' measured speed.
+///
+/// Equal shares of a work measure (the non-zeros, the sweep cost) still
+/// leave one thread waiting for the other where a row's cost is not what
+/// the measure says: on the MPS-Basic dam break (l0 = 5 mm, 2 threads) the
+/// thread with the first half of the CG product's work took 10 µs longer
+/// per iteration, whether the work was counted by non-zeros or by the
+/// sweep cost, and the other thread's share was the faster one when the
+/// two were swapped. So each thread times its part of the phase, and after
+/// each solve the boundaries move halfway towards the shares that would
+/// have taken equal times. Which thread takes a chunk never changes a
+/// chunk's rows, so the iterates do not depend on it: only the time does.
+#[derive(Default)]
+pub struct Balance {
+    /// Boundaries between threads as fractions of the work (size + 1
+    /// entries, from 0 to 1); empty until the first update.
+    bounds: Vec<f64>,
+    /// Nanoseconds each thread spent in the phase since the last update.
+    busy: Vec<AtomicU64>,
+}
+
+impl Balance {
+    /// Thread `index`'s share of a team of `size`, as (from, to).
+    fn share(&self, index: usize, size: usize) -> (f64, f64) {
+        if self.bounds.len() == size + 1 {
+            (self.bounds[index], self.bounds[index + 1])
+        } else {
+            (index as f64 / size as f64, (index + 1) as f64 / size as f64)
+        }
+    }
+
+    /// Adds a thread's time in the phase.
+    #[inline]
+    pub fn add(&self, index: usize, nanos: u64) {
+        if let Some(b) = self.busy.get(index) {
+            b.fetch_add(nanos, Ordering::Relaxed);
+        }
+    }
+
+    /// Moves the boundaries after a solve on `size` threads: each thread's
+    /// share scaled by its speed (share over time), the new shares half
+    /// the old and half those, each kept above a quarter of an equal one.
+    pub fn update(&mut self, size: usize) {
+        if self.bounds.len() != size + 1 || self.busy.len() != size {
+            self.bounds = (0..=size).map(|t| t as f64 / size as f64).collect();
+            self.busy = (0..size).map(|_| AtomicU64::new(0)).collect();
+            return;
+        }
+        let times: Vec<f64> = self
+            .busy
+            .iter_mut()
+            .map(|b| std::mem::take(b.get_mut()) as f64)
+            .collect();
+        if size < 2 || times.iter().any(|&t| !(t > 0.0)) {
+            return;
+        }
+        let shares: Vec<f64> = self.bounds.windows(2).map(|w| w[1] - w[0]).collect();
+        let rates: Vec<f64> = shares.iter().zip(&times).map(|(s, t)| s / t).collect();
+        let sum: f64 = rates.iter().sum();
+        let floor = 0.25 / size as f64;
+        let new: Vec<f64> = shares
+            .iter()
+            .zip(&rates)
+            .map(|(s, r)| (0.5 * (s + r / sum)).max(floor))
+            .collect();
+        let total: f64 = new.iter().sum();
+        let mut acc = 0.0;
+        for (t, s) in new.iter().enumerate() {
+            self.bounds[t] = acc;
+            acc += s / total;
+        }
+        self.bounds[size] = 1.0;
     }
 }
 
