@@ -496,4 +496,57 @@ mod tests {
             assert_eq!(next, n);
         }
     }
+
+    /// Guards the learnt shares: a thread three times slower per unit of
+    /// work ends with a quarter of it (equal times), the boundaries stay
+    /// ordered from 0 to 1 on the way, the chunks cover every chunk once
+    /// for any shares, and a change of team size starts again from equal
+    /// shares.
+    #[test]
+    fn balance_moves_the_shares_towards_equal_times() {
+        let mut b = Balance::default();
+        b.update(2);
+        assert_eq!(b.share(0, 2), (0.0, 0.5));
+        let cost = [3.0, 1.0];
+        for _ in 0..30 {
+            for t in 0..2 {
+                let (lo, hi) = b.share(t, 2);
+                b.add(t, (1e6 * cost[t] * (hi - lo)) as u64);
+            }
+            b.update(2);
+            assert!(b.bounds.windows(2).all(|w| w[0] <= w[1]));
+            assert_eq!((b.bounds[0], b.bounds[2]), (0.0, 1.0));
+        }
+        let (lo, hi) = b.share(0, 2);
+        assert!(
+            (hi - lo - 0.25).abs() < 1e-3,
+            "slow thread's share {}",
+            hi - lo
+        );
+        let n = 9 * CHUNK + 3;
+        let work: Vec<u32> = (0..=n as u32).collect();
+        let barrier = SpinBarrier {
+            size: 1,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+        };
+        let per_thread: Vec<Vec<usize>> = (0..2)
+            .map(|index| {
+                let team = Team {
+                    index,
+                    size: 2,
+                    barrier: &barrier,
+                };
+                team.chunks_balanced(n, &work, &b).map(|(c, _)| c).collect()
+            })
+            .collect();
+        assert_eq!(
+            per_thread.concat(),
+            (0..n.div_ceil(CHUNK)).collect::<Vec<_>>()
+        );
+        // A quarter of 10 chunks, rounded to a chunk boundary.
+        assert!((2..=3).contains(&per_thread[0].len()), "{per_thread:?}");
+        b.update(3);
+        assert_eq!(b.share(1, 3), (1.0 / 3.0, 2.0 / 3.0));
+    }
 }
