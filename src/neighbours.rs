@@ -177,7 +177,7 @@ impl CellGrid {
                 (self.nx, self.ny, self.inv_cell, self.origin, self.columns);
             self.particle_cell
                 .par_iter_mut()
-                .with_min_len(4096)
+                .with_min_len(crate::par::GRAIN)
                 .zip(pos.par_iter())
                 .for_each(|(c, p)| *c = cell_of(*p, o, inv, nx, ny, cols) as u32);
         }
@@ -189,7 +189,7 @@ impl CellGrid {
         let sorted = &self.sorted;
         self.sorted_pos
             .par_iter_mut()
-            .with_min_len(4096)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(k, p)| *p = pos[sorted[k] as usize]);
     }
@@ -856,7 +856,7 @@ impl Pairs {
         let simd = simd_available();
         self.len
             .par_iter_mut()
-            .with_min_len(256)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(i, len)| {
                 let take = match rows {

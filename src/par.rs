@@ -17,6 +17,18 @@ const MAX_CHUNKS: usize = 4096;
 /// the same either way, so the result does not depend on this choice.
 pub const PAR_MIN: usize = 4 * CHUNK;
 
+/// Smallest piece of a parallel loop over particles or rows in the time
+/// step. Rayon splits a loop only as far as its workers steal, so a small
+/// grain costs little where the work is even; where it is not (the fluid
+/// gathered in one part of a cell-sorted tank, walls elsewhere), pieces of
+/// 2048-4096 left one thread with the last large piece: on the MPS-Basic
+/// dam break (about 10 000 particles, 2 threads) the step outside the
+/// pressure solve took 3 % less with 256 than with those, and no more on 1
+/// thread (step_profile, 12 interleaved runs of 100 steps). Which thread
+/// takes a piece never changes a result (the loops write per element; sums
+/// go through this module's fixed chunks).
+pub const GRAIN: usize = 256;
+
 /// Deterministic parallel sum of `f(i)` for `i in 0..n`.
 pub fn sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
     let chunks = n.div_ceil(CHUNK);

@@ -146,12 +146,12 @@ pub fn apply(
     };
     out.resize(pos.len(), [0.0; 2]);
     out.par_iter_mut()
-        .with_min_len(1024)
+        .with_min_len(crate::par::GRAIN)
         .enumerate()
         .for_each(|(i, d)| *d = f.shift(input, i));
     let shifts: &[Vector] = out;
     pos.par_iter_mut()
-        .with_min_len(2048)
+        .with_min_len(crate::par::GRAIN)
         .zip(shifts.par_iter())
         .for_each(|(r, d)| {
             r[0] += d[0];

@@ -129,7 +129,7 @@ impl Effect for Collision {
         // Non-fluid particles kept their velocity above, so their dv is 0.
         p.pos
             .par_iter_mut()
-            .with_min_len(2048)
+            .with_min_len(crate::par::GRAIN)
             .zip(p.vel.par_iter_mut())
             .enumerate()
             .for_each(|(i, (r, v))| {

@@ -110,7 +110,7 @@ impl Effect for DynamicStabilisation {
         let dvs = &self.dv;
         p.pos
             .par_iter_mut()
-            .with_min_len(2048)
+            .with_min_len(crate::par::GRAIN)
             .zip(p.vel.par_iter_mut())
             .enumerate()
             .for_each(|(i, (r, v))| {

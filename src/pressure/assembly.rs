@@ -50,7 +50,7 @@ pub(super) fn assemble(
         .number(np, |i| kind[i] != Kind::Dummy && !surface[i]);
     let dirichlet = (0..np)
         .into_par_iter()
-        .with_min_len(4096)
+        .with_min_len(crate::par::GRAIN)
         .filter(|&i| kind[i] != Kind::Dummy && surface[i])
         .count();
     // The Laplacian's pair weights and coefficient: 2d/(λn⁰) w (eq. 7) or
@@ -109,7 +109,7 @@ pub(super) fn assemble(
         // α (p^{k+1} − p^k)/Δt²: the compression the pressure already holds.
         let particle = &unk.particle;
         ps.b.par_iter_mut()
-            .with_min_len(4096)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(u, b)| *b += alpha * previous[particle[u] as usize]);
     }
@@ -162,7 +162,12 @@ fn double_isolated(ps: &mut PressureSolve) -> usize {
                 }
             }
         });
-    if ps.connected.par_iter().with_min_len(4096).all(|c| *c) {
+    if ps
+        .connected
+        .par_iter()
+        .with_min_len(crate::par::GRAIN)
+        .all(|c| *c)
+    {
         return 0;
     }
     // Across chunk borders: every unreached unknown next to a reached one
@@ -195,7 +200,7 @@ fn double_isolated(ps: &mut PressureSolve) -> usize {
     let wv = crate::par::DisjointWriter::new(&mut ps.a.val);
     (0..n)
         .into_par_iter()
-        .with_min_len(2048)
+        .with_min_len(crate::par::GRAIN)
         .filter(|&u| !connected[u])
         .for_each(|u| {
             let (lo, hi) = (row_ptr[u] as usize, row_ptr[u + 1] as usize);

@@ -13,7 +13,7 @@ impl Simulation {
         let p = &self.particles;
         let count = (0..p.len())
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(crate::par::GRAIN)
             .filter(|&i| bad(i))
             .count();
         let list = (0..p.len())
@@ -42,7 +42,7 @@ impl Simulation {
         let nonfinite_state = |i: usize| fluid(i) && !(is_finite(p.pos[i]) && is_finite(p.vel[i]));
         let any_bad = (0..p.len())
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(crate::par::GRAIN)
             .any(|i| nonfinite_state(i) || !p.pressure[i].is_finite());
         if any_bad {
             let (count, culprits) = self.culprits(nonfinite_state);
@@ -69,7 +69,11 @@ impl Simulation {
                     || r[1] > s.max[1]
                     || (!periodic && (r[0] < s.min[0] || r[0] > s.max[0])))
         };
-        if (0..p.len()).into_par_iter().with_min_len(4096).any(outside) {
+        if (0..p.len())
+            .into_par_iter()
+            .with_min_len(crate::par::GRAIN)
+            .any(outside)
+        {
             let (count, culprits) = self.culprits(outside);
             return Err(StepError::Escaped { count, culprits });
         }

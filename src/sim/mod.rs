@@ -515,7 +515,7 @@ impl Simulation {
         let t = Instant::now();
         self.force
             .par_iter_mut()
-            .with_min_len(4096)
+            .with_min_len(crate::par::GRAIN)
             .for_each(|f| *f = [0.0; 2]);
         self.timers.add("forces", t.elapsed().as_secs_f64());
         self.run_effects(Stage::BodyForce, dt);
@@ -552,7 +552,7 @@ impl Simulation {
             self.particles
                 .pos
                 .par_iter_mut()
-                .with_min_len(2048)
+                .with_min_len(crate::par::GRAIN)
                 .zip(self.particles.vel.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (r, v))| {
@@ -647,7 +647,7 @@ impl Simulation {
             self.particles
                 .pos
                 .par_iter_mut()
-                .with_min_len(4096)
+                .with_min_len(crate::par::GRAIN)
                 .for_each(|r| space.wrap(r));
         }
         self.timers.add("correction", t.elapsed().as_secs_f64());
@@ -666,7 +666,7 @@ impl Simulation {
             let (pairs, kind, vel) = (&self.pairs, &self.particles.kind, &self.particles.vel);
             self.rate_start
                 .par_iter_mut()
-                .with_min_len(1024)
+                .with_min_len(crate::par::GRAIN)
                 .enumerate()
                 .for_each(|(i, r)| {
                     *r = if kind[i] == Kind::Dummy {
@@ -781,7 +781,7 @@ impl Simulation {
         let (cand, space) = (&self.candidates, &self.space);
         out.resize(pos.len(), 0);
         out.par_iter_mut()
-            .with_min_len(1024)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(i, c)| {
                 *c = if kind[i] == Kind::Fluid {
@@ -844,7 +844,7 @@ impl Simulation {
         let pairs = &self.pairs;
         (0..kind.len())
             .into_par_iter()
-            .with_min_len(1024)
+            .with_min_len(crate::par::GRAIN)
             .map(|i| {
                 if kind[i] != Kind::Fluid {
                     return 0;

@@ -102,7 +102,7 @@ impl Viscosity for CrankNicolson {
         let wall = self.wall;
         self.sum_w
             .par_iter_mut()
-            .with_min_len(1024)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(i, s)| {
                 *s = if kind[i] == Kind::Fluid {
@@ -139,7 +139,7 @@ impl Viscosity for CrankNicolson {
             let [bx, by] = &mut self.b;
             let [xx, xy] = &mut self.x;
             bx.par_iter_mut()
-                .with_min_len(1024)
+                .with_min_len(crate::par::GRAIN)
                 .zip(by.par_iter_mut())
                 .zip(xx.par_iter_mut().zip(xy.par_iter_mut()))
                 .enumerate()

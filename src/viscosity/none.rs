@@ -41,7 +41,7 @@ impl Viscosity for NoViscosity {
     ) -> Result<ViscosityStats, ViscosityError> {
         let dt = input.dt;
         out.par_iter_mut()
-            .with_min_len(2048)
+            .with_min_len(crate::par::GRAIN)
             .enumerate()
             .for_each(|(i, o)| {
                 let v = input.vel[i];

@@ -162,7 +162,7 @@ impl GradientFn<()> for Correct<'_> {
         if G::READS_NEIGHBOUR_BASE {
             base.resize(kind.len(), 0.0);
             base.par_iter_mut()
-                .with_min_len(2048)
+                .with_min_len(crate::par::GRAIN)
                 .enumerate()
                 .for_each(|(i, b)| {
                     *b = if kind[i] == Kind::Dummy {
@@ -177,7 +177,7 @@ impl GradientFn<()> for Correct<'_> {
         let a = coef / c.rho;
         let fell_back = pos
             .par_iter_mut()
-            .with_min_len(1024)
+            .with_min_len(crate::par::GRAIN)
             .zip(vel.par_iter_mut())
             .enumerate()
             .map(|(i, (r, u))| {

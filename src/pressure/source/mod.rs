@@ -134,7 +134,7 @@ pub fn velocity_divergence(pairs: &Pairs, vel: &[Vector], n0: Real, i: usize) ->
 pub(super) fn fill_each(input: &SourceInput, b: &mut [f64], rule: impl Fn(usize) -> f64 + Sync) {
     let unk = input.unknowns;
     b.par_iter_mut()
-        .with_min_len(2048)
+        .with_min_len(crate::par::GRAIN)
         .enumerate()
         .for_each(|(u, b)| *b = rule(unk.particle[u] as usize));
 }
