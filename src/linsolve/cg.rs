@@ -229,10 +229,9 @@ pub(super) fn pcg<P: TeamPrecond>(
     // its start, x and r) under its own contract, between waits.
     //
     // The start runs in the team too: the norm of b, the preconditioner's
-    // start and the first residual would otherwise be three or four rayon
-    // loops, each waking the pool's other thread (tens of microseconds on
-    // this machine, which is what the solve's second core gains per
-    // iteration).
+    // start and the first residual were three to five rayon loops, each
+    // waking the pool's other thread, so that on the MPS-Basic dam break the
+    // deflated start took as long on 2 threads as on 1.
     let result = team::run(|team| unsafe {
         if team.index == 0 {
             team_size.store(team.size, std::sync::atomic::Ordering::Relaxed);

@@ -154,6 +154,8 @@ pub struct Balance {
     bounds: Vec<f64>,
     /// Nanoseconds each thread spent in the phase since the last update.
     busy: Vec<AtomicU64>,
+    /// The shares while they are updated.
+    shares: Vec<f64>,
 }
 
 impl Balance {
@@ -177,34 +179,38 @@ impl Balance {
     /// Moves the boundaries after a solve on `size` threads: each thread's
     /// share scaled by its speed (share over time), the new shares half
     /// the old and half those, each kept above a quarter of an equal one.
+    /// Allocates only when the team size changes.
     pub fn update(&mut self, size: usize) {
         if self.bounds.len() != size + 1 || self.busy.len() != size {
             self.bounds = (0..=size).map(|t| t as f64 / size as f64).collect();
             self.busy = (0..size).map(|_| AtomicU64::new(0)).collect();
+            self.shares = vec![0.0; size];
             return;
         }
-        let times: Vec<f64> = self
-            .busy
-            .iter_mut()
-            .map(|b| std::mem::take(b.get_mut()) as f64)
-            .collect();
-        if size < 2 || times.iter().any(|&t| !(t > 0.0)) {
-            return;
-        }
-        let shares: Vec<f64> = self.bounds.windows(2).map(|w| w[1] - w[0]).collect();
-        let rates: Vec<f64> = shares.iter().zip(&times).map(|(s, t)| s / t).collect();
-        let sum: f64 = rates.iter().sum();
+        // Each thread's rate: its share of the work over its time.
+        let rate = |t: usize, b: &AtomicU64| {
+            (self.bounds[t + 1] - self.bounds[t]) / b.load(Ordering::Relaxed) as f64
+        };
+        let timed = size >= 2 && self.busy.iter().all(|b| b.load(Ordering::Relaxed) > 0);
+        let sum: f64 = self.busy.iter().enumerate().map(|(t, b)| rate(t, b)).sum();
         let floor = 0.25 / size as f64;
-        let new: Vec<f64> = shares
-            .iter()
-            .zip(&rates)
-            .map(|(s, r)| (0.5 * (s + r / sum)).max(floor))
-            .collect();
-        let total: f64 = new.iter().sum();
+        let mut total = 0.0;
+        for (t, b) in self.busy.iter().enumerate() {
+            let old = self.bounds[t + 1] - self.bounds[t];
+            self.shares[t] = if timed {
+                (0.5 * (old + rate(t, b) / sum)).max(floor)
+            } else {
+                old
+            };
+            total += self.shares[t];
+        }
+        for b in &self.busy {
+            b.store(0, Ordering::Relaxed);
+        }
         let mut acc = 0.0;
-        for (t, s) in new.iter().enumerate() {
+        for t in 0..size {
             self.bounds[t] = acc;
-            acc += s / total;
+            acc += self.shares[t] / total;
         }
         self.bounds[size] = 1.0;
     }
