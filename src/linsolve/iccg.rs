@@ -168,11 +168,12 @@ impl Build<dyn LinearSolver> for IccgParams {
 /// short. Off-diagonal values are stored in f32 (halving the memory
 /// traffic of the triangular solves); the pivots are computed and kept in
 /// f64. Results depend on `ranges`, never on the thread count.
-#[derive(Default, Clone, Debug)]
+#[derive(Clone, Debug)]
 pub struct Ic0 {
     /// IC(0), DIC or MDIC.
     pub factor: Factor,
-    /// MDIC's relaxation ω (unused by the other factors).
+    /// MDIC's relaxation ω (unused by the other factors; [`MDIC_OMEGA`]
+    /// unless set).
     pub omega: f64,
     n: usize,
     /// Row ranges of the cut (original numbering): range b is
@@ -208,6 +209,31 @@ pub struct Ic0 {
     upper_sum: Vec<f64>,
     /// Running total of [`sweep_cost`] over the rows (where the cut goes).
     sweep_cost: Vec<u32>,
+}
+
+/// IC(0), with MDIC's default ω should the factor be switched to MDIC.
+impl Default for Ic0 {
+    fn default() -> Self {
+        Self {
+            factor: Factor::Ic0,
+            omega: MDIC_OMEGA,
+            n: Default::default(),
+            starts: Default::default(),
+            shape: Default::default(),
+            order: Default::default(),
+            position: Default::default(),
+            first: Default::default(),
+            l_ptr: Default::default(),
+            l_col: Default::default(),
+            l_val: Default::default(),
+            inv_diag: Default::default(),
+            markers: Default::default(),
+            kept: Default::default(),
+            lumped: Default::default(),
+            upper_sum: Default::default(),
+            sweep_cost: Default::default(),
+        }
+    }
 }
 
 /// Entries of a row whose column lies more than this many rows away.
@@ -356,7 +382,6 @@ impl Ic0 {
     pub fn with_factor(factor: Factor) -> Self {
         Self {
             factor,
-            omega: MDIC_OMEGA,
             ..Self::default()
         }
     }
