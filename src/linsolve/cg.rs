@@ -221,7 +221,6 @@ pub(super) fn pcg<P: TeamPrecond>(
     );
     let parts = DisjointWriter::new(&mut w.partials);
     let balance = &w.balance;
-    let team_size = std::sync::atomic::AtomicUsize::new(1);
     // SAFETY, for the whole team body: in every phase each thread writes
     // only its own chunks of x, r, p, q (and its own partial slots) and
     // reads whole vectors only where no thread writes them in that phase;
@@ -233,9 +232,6 @@ pub(super) fn pcg<P: TeamPrecond>(
     // waking the pool's other thread, so that on the MPS-Basic dam break the
     // deflated start took as long on 2 threads as on 1.
     let result = team::run(|team| unsafe {
-        if team.index == 0 {
-            team_size.store(team.size, std::sync::atomic::Ordering::Relaxed);
-        }
         // Partial sums of `f` over this thread's chunks into one set of
         // slots, then the total over all chunks in chunk order; `product`:
         // the chunks shared out by `product_work`.
@@ -254,7 +250,7 @@ pub(super) fn pcg<P: TeamPrecond>(
                 let t = Instant::now();
                 team.chunks_balanced(n, product_work, balance)
                     .for_each(&mut put);
-                balance.add(team.index, t.elapsed().as_nanos() as u64);
+                balance.add(team, t.elapsed().as_nanos() as u64);
             } else {
                 team.chunks(n).for_each(&mut put);
             }
@@ -389,6 +385,6 @@ pub(super) fn pcg<P: TeamPrecond>(
             rel_tol: params.rel_tol,
         })
     });
-    w.balance.update(team_size.into_inner());
+    w.balance.update();
     result
 }

@@ -21,7 +21,7 @@
 //! aggregated neighbour (Vaněk, Mandel & Brezina 1996, Computing 56:179).
 
 use super::envelope::Envelope;
-use super::team::Team;
+use super::team::{Balance, Team};
 use super::{Cholesky, CsrMatrix, SolveError};
 use crate::par::DisjointWriter;
 use std::sync::Mutex;
@@ -54,6 +54,9 @@ pub struct Deflation {
     by_envelope: bool,
     /// A coarse vector.
     rc: Vec<f64>,
+    /// The projection's shares of the restriction (thread 0's includes
+    /// the start of the coarse forward sweep).
+    balance: Balance,
     fill: Vec<u32>,
 }
 
@@ -194,6 +197,11 @@ impl Deflation {
         super::team::run(|team| unsafe { view.correct_start(team, a, b, &wx, &wr, &a.row_ptr) });
     }
 
+    /// After a solve: the restriction's shares learn from its times.
+    pub(super) fn learn(&mut self) {
+        self.balance.update();
+    }
+
     /// The parts the projection reads, and its coarse scratch, for a team.
     pub(super) fn view(&mut self) -> DeflationView<'_> {
         DeflationView {
@@ -204,6 +212,7 @@ impl Deflation {
             zta_col: &self.zta_col,
             zta_val: &self.zta_val,
             rc: DisjointWriter::new(&mut self.rc),
+            balance: &self.balance,
             coarse: CoarseSolve::of(self.by_envelope, &self.envelope, &mut self.chol),
         }
     }
@@ -218,6 +227,7 @@ pub(super) struct DeflationView<'a> {
     zta_col: &'a [u32],
     zta_val: &'a [f64],
     rc: DisjointWriter<'a, f64>,
+    balance: &'a Balance,
     /// Used by thread 0 alone, for the coarse solve.
     coarse: CoarseSolve<'a>,
 }
@@ -235,6 +245,30 @@ impl<'a> CoarseSolve<'a> {
             Self::Envelope(envelope)
         } else {
             Self::Sparse(Mutex::new(chol))
+        }
+    }
+
+    /// The part of x ← E⁻¹ x that rows `..x.len()` alone allow: the
+    /// envelope factor's forward sweep over them (returns how many rows it
+    /// swept); nothing for the sparse factor, whose order is not the rows'.
+    fn start(&self, x: &mut [f64]) -> usize {
+        match self {
+            Self::Envelope(e) => {
+                e.forward(x, 0..x.len());
+                x.len()
+            }
+            Self::Sparse(_) => 0,
+        }
+    }
+
+    /// x ← E⁻¹ x, after [`CoarseSolve::start`] swept rows `..done`.
+    fn finish(&self, x: &mut [f64], done: usize) {
+        match self {
+            Self::Envelope(e) => {
+                e.forward(x, done..x.len());
+                e.backward(x);
+            }
+            Self::Sparse(_) => self.solve(x),
         }
     }
 
@@ -318,12 +352,17 @@ impl DeflationView<'_> {
         z: &DisjointWriter<f64>,
         dot: Option<(&[f64], &DisjointWriter<f64>, usize)>,
     ) {
+        // The restriction rc = (Zᵀ A) z by shares of the coarse rows that
+        // follow the threads' times; thread 0 then sweeps its own rows
+        // forward (row g of the sweep reads rows ..= g only) while the
+        // others finish theirs, and its time counts that too.
         let nc = self.rc.len();
-        let rows = team.share(nc);
+        let t = std::time::Instant::now();
+        let rows = self.balance.rows(team, nc, self.zta_ptr);
         {
             let zr = z.read();
             let rc = self.rc.slice(rows.clone());
-            for (s, g) in rc.iter_mut().zip(rows) {
+            for (s, g) in rc.iter_mut().zip(rows.clone()) {
                 let (a, b) = (self.zta_ptr[g] as usize, self.zta_ptr[g + 1] as usize);
                 *s = self.zta_col[a..b]
                     .iter()
@@ -332,9 +371,15 @@ impl DeflationView<'_> {
                     .sum();
             }
         }
+        let swept = if team.index == 0 && team.size > 1 {
+            self.coarse.start(self.rc.slice(0..rows.end))
+        } else {
+            0
+        };
+        self.balance.add(team, t.elapsed().as_nanos() as u64);
         team.wait();
         if team.index == 0 {
-            self.coarse.solve(self.rc.slice(0..nc));
+            self.coarse.finish(self.rc.slice(0..nc), swept);
         }
         team.wait();
         let rc = self.rc.read();

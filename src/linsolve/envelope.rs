@@ -84,12 +84,25 @@ impl Envelope {
 
     /// x ← A⁻¹ x with the last factor.
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        let n = self.n;
-        for i in 0..n {
+        self.forward(x, 0..self.n);
+        self.backward(x);
+    }
+
+    /// Rows `rows` of the forward sweep x ← L⁻¹ x, the rows before them
+    /// already swept. Row i reads only x[..=i], so `x` may be the prefix
+    /// `..rows.end` (the deflation sweeps its first rows while other threads
+    /// still write the later ones).
+    pub fn forward(&self, x: &mut [f64], rows: std::ops::Range<usize>) {
+        for i in rows {
             let (fi, pi) = (self.first[i] as usize, self.ptr[i]);
             let row = &self.l[pi..pi + i - fi];
             x[i] = (x[i] - contiguous_dot(row, &x[fi..i])) * self.inv_pivot[i];
         }
+    }
+
+    /// The backward sweep x ← L⁻ᵀ x.
+    pub fn backward(&self, x: &mut [f64]) {
+        let n = self.n;
         for i in (0..n).rev() {
             let (fi, pi) = (self.first[i] as usize, self.ptr[i]);
             let row = &self.l[pi..pi + i - fi];

@@ -1007,7 +1007,11 @@ impl LinearSolver for Iccg {
             &mut self.work,
             Some(&precond),
             self.ic.sweep_costs(),
-        )?;
+        );
+        if let Some(d) = self.deflation.as_mut() {
+            d.learn();
+        }
+        let iterations = iterations?;
         let solve_seconds = t1.elapsed().as_secs_f64();
         Ok(SolveStats {
             n: a.n,

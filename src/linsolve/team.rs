@@ -154,6 +154,8 @@ pub struct Balance {
     bounds: Vec<f64>,
     /// Nanoseconds each thread spent in the phase since the last update.
     busy: Vec<AtomicU64>,
+    /// The size of the last team that timed the phase (0: none yet).
+    size: AtomicUsize,
     /// The shares while they are updated.
     shares: Vec<f64>,
 }
@@ -170,17 +172,39 @@ impl Balance {
 
     /// Adds a thread's time in the phase.
     #[inline]
-    pub fn add(&self, index: usize, nanos: u64) {
-        if let Some(b) = self.busy.get(index) {
+    pub fn add(&self, team: &Team, nanos: u64) {
+        self.size.store(team.size, Ordering::Relaxed);
+        if let Some(b) = self.busy.get(team.index) {
             b.fetch_add(nanos, Ordering::Relaxed);
         }
     }
 
-    /// Moves the boundaries after a solve on `size` threads: each thread's
+    /// Thread `team.index`'s rows of `0..n` by `work` (a row pointer, as
+    /// in [`Team::chunks_by_work`]), cut at any row, not at chunks: for
+    /// phases without per-chunk sums.
+    pub fn rows(&self, team: &Team, n: usize, work: &[u32]) -> std::ops::Range<usize> {
+        let (lo, hi) = self.share(team.index, team.size);
+        let total = work[n] as f64;
+        let bound = |f: f64| work[..n].partition_point(|&w| (w as f64) < f * total);
+        let first = if team.index == 0 { 0 } else { bound(lo) };
+        let last = if team.index + 1 == team.size {
+            n
+        } else {
+            bound(hi)
+        };
+        first..last.max(first)
+    }
+
+    /// Moves the boundaries after a solve (on the team that timed it;
+    /// nothing if none did): each thread's
     /// share scaled by its speed (share over time), the new shares half
     /// the old and half those, each kept above a quarter of an equal one.
     /// Allocates only when the team size changes.
-    pub fn update(&mut self, size: usize) {
+    pub fn update(&mut self) {
+        let size = std::mem::take(self.size.get_mut());
+        if size == 0 {
+            return;
+        }
         if self.bounds.len() != size + 1 || self.busy.len() != size {
             self.bounds = (0..=size).map(|t| t as f64 / size as f64).collect();
             self.busy = (0..size).map(|_| AtomicU64::new(0)).collect();
@@ -510,16 +534,29 @@ mod tests {
     /// shares.
     #[test]
     fn balance_moves_the_shares_towards_equal_times() {
+        let barrier = SpinBarrier {
+            size: 1,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+        };
+        let team = |index, size| Team {
+            index,
+            size,
+            barrier: &barrier,
+        };
         let mut b = Balance::default();
-        b.update(2);
+        b.update();
+        assert!(b.bounds.is_empty(), "no team timed it yet");
+        b.add(&team(0, 2), 0);
+        b.update();
         assert_eq!(b.share(0, 2), (0.0, 0.5));
         let cost = [3.0, 1.0];
         for _ in 0..30 {
             for t in 0..2 {
                 let (lo, hi) = b.share(t, 2);
-                b.add(t, (1e6 * cost[t] * (hi - lo)) as u64);
+                b.add(&team(t, 2), (1e6 * cost[t] * (hi - lo)) as u64);
             }
-            b.update(2);
+            b.update();
             assert!(b.bounds.windows(2).all(|w| w[0] <= w[1]));
             assert_eq!((b.bounds[0], b.bounds[2]), (0.0, 1.0));
         }
@@ -531,19 +568,12 @@ mod tests {
         );
         let n = 9 * CHUNK + 3;
         let work: Vec<u32> = (0..=n as u32).collect();
-        let barrier = SpinBarrier {
-            size: 1,
-            arrived: AtomicUsize::new(0),
-            generation: AtomicUsize::new(0),
-        };
         let per_thread: Vec<Vec<usize>> = (0..2)
             .map(|index| {
-                let team = Team {
-                    index,
-                    size: 2,
-                    barrier: &barrier,
-                };
-                team.chunks_balanced(n, &work, &b).map(|(c, _)| c).collect()
+                team(index, 2)
+                    .chunks_balanced(n, &work, &b)
+                    .map(|(c, _)| c)
+                    .collect()
             })
             .collect();
         assert_eq!(
@@ -552,7 +582,13 @@ mod tests {
         );
         // A quarter of 10 chunks, rounded to a chunk boundary.
         assert!((2..=3).contains(&per_thread[0].len()), "{per_thread:?}");
-        b.update(3);
+        // The same shares by rows: a quarter of them, the two ranges
+        // meeting.
+        let (r0, r1) = (b.rows(&team(0, 2), n, &work), b.rows(&team(1, 2), n, &work));
+        assert_eq!((r0.start, r0.end, r1.end), (0, r1.start, n));
+        assert!((r0.len() as f64 / n as f64 - 0.25).abs() < 1e-3, "{r0:?}");
+        b.add(&team(1, 3), 1);
+        b.update();
         assert_eq!(b.share(1, 3), (1.0 / 3.0, 2.0 / 3.0));
     }
 }
