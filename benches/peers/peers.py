@@ -30,6 +30,7 @@ work slows down many times over (its threads spin while they wait).
 """
 
 import argparse
+import concurrent.futures
 import csv
 import json
 import os
@@ -153,8 +154,8 @@ def run_mps_basic(exe: Path, case: Path, threads: int, tolerance):
             "steps": len(steps), "front": front, "dirichlet_rows": ""}
 
 
-def run_mpslab(exe: Path, case: Path, scene: str, variant: str, sets, threads: int, tolerance):
-    out = case / "out-mpslab"
+def run_mpslab(exe: Path, case: Path, scene: str, variant: str, sets, threads: int, tolerance, out="out-mpslab"):
+    out = case / out
     if out.exists():
         shutil.rmtree(out)
     cmd = [str(exe), "--threads", str(threads), "run", scene, "--variant", variant, "--out", str(out), "--quiet"]
@@ -254,6 +255,24 @@ def main():
             # A round's ratios compare its runs: one disturbed run disturbs them all.
             disturbed = any(g["steal"] != "" and g["steal"] > STEAL_LIMIT for g in group)
             rows += [dict(g, disturbed=disturbed) for g in group]
+        if 1 in threads and len(threads) > 1:
+            # The machine's ceiling for this work: two 1-thread copies side by
+            # side (two processes, nothing shared). Each copy's step time
+            # against the 1-thread time alone says what the two cores deliver
+            # without any synchronisation.
+            def pair():
+                with concurrent.futures.ThreadPoolExecutor(2) as ex:
+                    runs = [ex.submit(run_mpslab, mpslab, case, scene, variant, sets, 1, tol, f"out-copy-{k}")
+                            for k in range(2)]
+                    return [f.result() for f in runs]
+            copies, wall, steal = timed(pair)
+            for k, res in enumerate(copies):
+                print(f"round {r} threads 1 mpslab    copy {k} of two side by side           "
+                      f"{res['ms_per_step']:8.1f} ms/step  ({wall:.0f} s, steal "
+                      f"{'?' if steal is None else f'{100 * steal:.0f} %'})", flush=True)
+                rows.append(dict(code="mpslab", settings=f"side by side, copy {k}: deflated DIC-CG (drop 0.25) to {tol:g}",
+                                 threads=1, round=r, **res, steal="" if steal is None else steal,
+                                 disturbed=steal is not None and steal > STEAL_LIMIT))
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "peers.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["code", "settings", "threads", "round", "ms_per_step", "iterations",
@@ -361,6 +380,20 @@ def write_report(args, rows, mismatches, probe, exe, l0, dt, end):
                       f"MPS-Basic at 1e-8: {theirs:.2f}×. "
                       f"MPS-Basic's OpenMP check before the rounds (40 steps at 1e-8): "
                       + ", ".join(f"{k} thread(s) {v:.1f} ms" for k, v in sorted(probe.items())) + "."]
+        # The ceiling: 2 × (1 thread alone) / (a copy's time beside another), per round.
+        ceilings = []
+        for r in range(args.rounds):
+            alone = pick("mpslab", "deflated DIC-CG", 1, r)
+            copies = [row for row in rows if row["round"] == r and row["settings"].startswith("side by side")]
+            if alone and len(copies) == 2 and not any(c["disturbed"] for c in copies):
+                ceilings.append(2 * alone["ms_per_step"] / statistics.fmean(c["ms_per_step"] for c in copies))
+        if ceilings and t2 == 2:
+            ceilings.sort()
+            lines += ["", f"The machine's ceiling for this work: two 1-thread copies of the same mpslab run side by "
+                          f"side (two processes, nothing shared) give {statistics.median(ceilings):.2f}× "
+                          f"({ceilings[0]:.2f}–{ceilings[-1]:.2f}) over the rounds, as 2 × (1 thread alone) / "
+                          "(one copy beside the other); a 2-thread run can at best reach that, and the gap between "
+                          "the two is what the threads' coordination costs."]
     fronts = [(row["code"], row["front"]) for row in rows if row["front"] is not None and row["round"] == 0]
     if fronts:
         fa = [f for c, f in fronts if c == "mps_basic"]

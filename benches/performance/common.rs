@@ -182,11 +182,17 @@ pub fn overrides_of_cell(cell: &str) -> Vec<String> {
 
 /// A CSV the report reads only when its section was measured (None when absent).
 pub fn read_optional_csv(name: &str) -> Option<Vec<Vec<String>>> {
-    let text = std::fs::read_to_string(out_dir().join(name)).ok()?;
+    // A CSV reader, not a split on commas: peers.csv quotes settings that
+    // hold commas.
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(out_dir().join(name))
+        .ok()?;
     Some(
-        text.lines()
-            .skip(1)
-            .map(|l| l.split(',').map(str::to_string).collect())
+        reader
+            .records()
+            .filter_map(Result::ok)
+            .map(|r| r.iter().map(str::to_string).collect())
             .collect(),
     )
 }

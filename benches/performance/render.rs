@@ -182,12 +182,33 @@ fn peer_targets(md: &mut String) {
     let (ratios, note) = per_round(&|r, skip| {
         Some(ms("mpslab", "deflated", "1", r, skip)? / ms("mpslab", "deflated", "2", r, skip)?)
     });
+    // The machine's ceiling where the script measured it: 2 × (1 thread
+    // alone) / (a copy's time beside another copy), per round.
+    let (ceilings, _) = per_round(&|r, skip| {
+        let alone = ms("mpslab", "deflated", "1", r, skip)?;
+        let copies = [
+            ms("mpslab", "side by side, copy 0", "1", r, skip)?,
+            ms("mpslab", "side by side, copy 1", "1", r, skip)?,
+        ];
+        Some(4.0 * alone / (copies[0] + copies[1]))
+    });
+    let note = if ceilings.is_empty() {
+        note.to_string()
+    } else {
+        let s = Spread::of(ceilings.iter().copied());
+        format!(
+            "{note}; the machine's ceiling, two 1-thread copies side by side, is {:.2}× (median over the same rounds, range {:.2}–{:.2}×)",
+            median(ceilings.clone()),
+            s.min,
+            s.max
+        )
+    };
     ratio_row(
         md,
         "whole step, 2 threads ≥ 1.8× faster than 1, dam break ([peers.md](peers.md))",
         &ratios,
         1.8,
-        note,
+        &note,
     );
 }
 
