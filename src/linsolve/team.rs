@@ -105,9 +105,9 @@ impl Team<'_> {
         self.chunks_between(n, work, lo, hi)
     }
 
-    /// The chunks from the first one whose first row reaches the fraction
-    /// `lo` of the total work to the first one reaching `hi` (the last
-    /// thread's run to the end).
+    /// The chunks from the first one that starts at or after the first
+    /// row of [`Team::rows_between`] to the first one at or after its end
+    /// (the last thread's run to the end).
     fn chunks_between(
         &self,
         n: usize,
@@ -115,23 +115,23 @@ impl Team<'_> {
         lo: f64,
         hi: f64,
     ) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
-        let nc = n.div_ceil(CHUNK);
+        let rows = self.rows_between(n, work, lo, hi);
+        rows_of(rows.start.div_ceil(CHUNK)..rows.end.div_ceil(CHUNK), n)
+    }
+
+    /// The rows from the first one whose running work reaches the
+    /// fraction `lo` of the total to the first one reaching `hi` (the
+    /// first thread's from row 0, the last thread's to n).
+    fn rows_between(&self, n: usize, work: &[u32], lo: f64, hi: f64) -> std::ops::Range<usize> {
         let total = work[n] as f64;
-        // The first chunk whose first row reaches the fraction: the chunk
-        // that starts at or after the first such row.
-        let bound = |f: f64| {
-            let target = (f * total) as u64;
-            work[..n]
-                .partition_point(|&w| (w as u64) < target)
-                .div_ceil(CHUNK)
-        };
+        let bound = |f: f64| work[..n].partition_point(|&w| (w as f64) < f * total);
         let first = if self.index == 0 { 0 } else { bound(lo) };
         let last = if self.index + 1 == self.size {
-            nc
+            n
         } else {
             bound(hi)
         };
-        rows_of(first..last.max(first), n)
+        first..last.max(first)
     }
 }
 
@@ -184,15 +184,7 @@ impl Balance {
     /// phases without per-chunk sums.
     pub fn rows(&self, team: &Team, n: usize, work: &[u32]) -> std::ops::Range<usize> {
         let (lo, hi) = self.share(team.index, team.size);
-        let total = work[n] as f64;
-        let bound = |f: f64| work[..n].partition_point(|&w| (w as f64) < f * total);
-        let first = if team.index == 0 { 0 } else { bound(lo) };
-        let last = if team.index + 1 == team.size {
-            n
-        } else {
-            bound(hi)
-        };
-        first..last.max(first)
+        team.rows_between(n, work, lo, hi)
     }
 
     /// Moves the boundaries after a solve (on the team that timed it;
